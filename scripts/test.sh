@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# README command 2: install, build and run every test: the Release build, then the
+# broken-input corpus and CLI tests again under AddressSanitizer + UBSan.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup.sh
+scripts/build.sh build
+(cd build && ctest --output-on-failure -j "$(nproc)")
+if [ "${COVERIT_SKIP_ASAN:-0}" != "1" ]; then
+  scripts/build.sh build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCOVERIT_SANITIZE=address,undefined -DCOVERIT_BUILD_BENCH=OFF
+  (cd build-asan && ASAN_OPTIONS=detect_leaks=1 ctest --output-on-failure -j "$(nproc)")
+fi
