@@ -34,7 +34,4 @@ struct GlobalOptions {
 /// M vertices in T ms" and every reader warning to stderr (warnings always go there).
 LoadResult load_for_cli(const std::string& file, const MeshInputOptions& in, const GlobalOptions& g);
 
-void register_info(CLI::App& app, GlobalOptions& g);
-void register_convert(CLI::App& app, GlobalOptions& g);
-
 }  // namespace coverit::cli

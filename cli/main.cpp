@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "cli/cli_common.hpp"
+#include "cli/commands/commands.hpp"
 #include "core/common/error.hpp"
 
 int main(int argc, char** argv) {
@@ -14,8 +15,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   GlobalOptions g;
   app.add_flag("-v,--verbose", g.verbose, "Log stages and timings to stderr");
-  register_info(app, g);
-  register_convert(app, g);
+  register_commands(app, g);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,25 +1,11 @@
-# coverit_core: the geometry pipeline. CGAL is used only inside .cpp files (one
+# coverit_core: the geometry pipeline. Each subfolder lists its own sources
+# (target_sources) and the libraries it needs. CGAL is used only inside .cpp files (one
 # algorithm per file), never in public headers.
-add_library(coverit_core STATIC
-  common/error.cpp
-  common/units.cpp
-  mesh/mesh.cpp
-  mesh/weld.cpp
-  mesh/stl.cpp
-  mesh/obj.cpp
-  mesh/off.cpp
-  mesh/ply.cpp
-  mesh/threemf.cpp
-  mesh/mesh_io.cpp
-  mesh/validate.cpp
-  mesh/self_intersections.cpp
-  mesh/repair.cpp
-)
+add_library(coverit_core STATIC)
 target_include_directories(coverit_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(coverit_core PUBLIC COVERIT_VERSION="${PROJECT_VERSION}")
-target_link_libraries(coverit_core
-  PUBLIC Threads::Threads
-  PRIVATE CGAL::CGAL tinyxml2::tinyxml2 PkgConfig::LIBZIP)
+target_link_libraries(coverit_core PUBLIC Threads::Threads)
 coverit_configure_target(coverit_core)
-# CGAL's own headers warn under -Wshadow/-Wnull-dereference; they are system headers
-# through the imported target, so our warnings stay on for our code.
+
+add_subdirectory(common)
+add_subdirectory(mesh)

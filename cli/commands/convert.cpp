@@ -1,7 +1,7 @@
 // coverit convert IN OUT [--ascii] [--repair]: read any mesh format, write any.
 #include <iostream>
 
-#include "cli/cli_common.hpp"
+#include "cli/commands/commands.hpp"
 #include "core/common/error.hpp"
 #include "core/mesh/repair.hpp"
 

@@ -4,7 +4,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "cli/cli_common.hpp"
+#include "cli/commands/commands.hpp"
 #include "core/mesh/coverable.hpp"
 #include "core/mesh/repair.hpp"
 #include "core/mesh/validate.hpp"

@@ -153,6 +153,7 @@ struct Transform {
       }
     return r;
   }
+  bool is_identity() const { return m == Transform{}.m; }
   double determinant() const {
     return m[0] * (m[4] * m[8] - m[5] * m[7]) - m[1] * (m[3] * m[8] - m[5] * m[6]) + m[2] * (m[3] * m[7] - m[4] * m[6]);
   }
@@ -476,7 +477,12 @@ private:
     const Object& o = objects_[index];
     if (!o.mesh.vertices.empty() || !o.mesh.faces.empty()) {
       const auto base = static_cast<VertexIndex>(out.vertices.size());
-      for (const Vec3& v : o.mesh.vertices) out.vertices.push_back(t.apply(v));
+      // Untransformed numbers are copied, bit for bit (x*1 + 0 would turn -0 into +0).
+      if (t.is_identity()) {
+        out.vertices.insert(out.vertices.end(), o.mesh.vertices.begin(), o.mesh.vertices.end());
+      } else {
+        for (const Vec3& v : o.mesh.vertices) out.vertices.push_back(t.apply(v));
+      }
       // A mirroring transform turns the faces inside out: keep them outward.
       const bool mirrored = t.determinant() < 0;
       for (const Triangle& f : o.mesh.faces) {

@@ -75,48 +75,71 @@ std::uint64_t hash_cell(const Cell& c) {
   return mix(h ^ static_cast<std::uint64_t>(c.z));
 }
 
-/// Tolerance > 0: a hash grid of cell size `tolerance` holding the representatives
-/// (vertices not merged into an earlier one). Each vertex looks for the earliest
-/// representative closer than the tolerance in its cell and the 26 around it.
+/// Tolerance > 0: a hash grid holding the representatives (vertices not merged into an
+/// earlier one). Each vertex looks for the earliest representative closer than the
+/// tolerance. Cells are 2 × tolerance wide, so the ball of radius tolerance around a
+/// point meets only the 2 × 2 × 2 cells on the sides of the cell's halves it lies in:
+/// 8 look-ups instead of the 27 a cell of one tolerance needs, with the same result.
+/// Bit-identical copies (most corners of an STL file) are first found by the exact
+/// pass and take their first occurrence's representative without a grid search: the
+/// earliest representative near a position does not change once it exists.
 std::vector<VertexIndex> grid_representatives(const std::vector<Vec3>& pos, double tolerance) {
   const std::size_t n = pos.size();
-  std::vector<VertexIndex> rep(n);
-  const std::size_t size = table_size(n);
+  std::vector<VertexIndex> rep = exact_representatives(pos);
+  std::size_t unique = 0;
+  for (std::size_t i = 0; i < n; ++i) unique += rep[i] == i ? 1 : 0;
+
+  struct Slot {
+    Cell cell;
+    VertexIndex head = kNone;  // first representative in the cell; kNone = empty slot
+  };
+  const std::size_t size = table_size(unique);
   const std::size_t mask = size - 1;
-  std::vector<Cell> slot_cell(size);
-  std::vector<VertexIndex> slot_head(size, kNone);  // first representative in the cell
-  std::vector<VertexIndex> next(n, kNone);          // next representative in the same cell
+  std::vector<Slot> slots(size);
+  std::vector<VertexIndex> next(n, kNone);  // next representative in the same cell
   const double tol2 = tolerance * tolerance;
 
   // The slot of cell c: where it is, or the empty slot where it would go.
   auto find_slot = [&](const Cell& c) {
     std::size_t s = hash_cell(c) & mask;
-    while (slot_head[s] != kNone && !(slot_cell[s] == c)) s = (s + 1) & mask;
+    while (slots[s].head != kNone && !(slots[s].cell == c)) s = (s + 1) & mask;
     return s;
   };
 
   for (std::size_t i = 0; i < n; ++i) {
+    if (rep[i] != i) {
+      rep[i] = rep[rep[i]];  // a copy of an earlier position, already resolved
+      continue;
+    }
     const Vec3& p = pos[i];
-    rep[i] = static_cast<VertexIndex>(i);
     if (!is_finite(p)) continue;
-    const Cell home{cell_coordinate(p.x, tolerance), cell_coordinate(p.y, tolerance),
-                    cell_coordinate(p.z, tolerance)};
+    // In half-cell units h = floor(p / tolerance): the cell is h >> 1, and the other
+    // cell to search along an axis is the one on the side of the half p is in.
+    std::int64_t lo[3], hi[3];
+    for (int d = 0; d < 3; ++d) {
+      const std::int64_t h = cell_coordinate(p[d], tolerance);
+      const std::int64_t c = h >> 1;  // floor division by 2, negative values too
+      lo[d] = (h & 1) ? c : c - 1;
+      hi[d] = lo[d] + 1;
+    }
     VertexIndex best = kNone;
-    for (std::int64_t dx = -1; dx <= 1; ++dx)
-      for (std::int64_t dy = -1; dy <= 1; ++dy)
-        for (std::int64_t dz = -1; dz <= 1; ++dz) {
-          const std::size_t s = find_slot(Cell{home.x + dx, home.y + dy, home.z + dz});
-          for (VertexIndex r = slot_head[s]; r != kNone; r = next[r])
+    for (std::int64_t x = lo[0]; x <= hi[0]; ++x)
+      for (std::int64_t y = lo[1]; y <= hi[1]; ++y)
+        for (std::int64_t z = lo[2]; z <= hi[2]; ++z) {
+          const std::size_t s = find_slot(Cell{x, y, z});
+          for (VertexIndex r = slots[s].head; r != kNone; r = next[r])
             if (r < best && squared_norm(pos[r] - p) < tol2) best = r;
         }
     if (best != kNone) {
       rep[i] = best;
       continue;
     }
-    const std::size_t s = find_slot(home);
-    if (slot_head[s] == kNone) slot_cell[s] = home;
-    next[i] = slot_head[s];
-    slot_head[s] = static_cast<VertexIndex>(i);
+    const Cell home{cell_coordinate(p.x, tolerance) >> 1, cell_coordinate(p.y, tolerance) >> 1,
+                    cell_coordinate(p.z, tolerance) >> 1};
+    Slot& slot = slots[find_slot(home)];
+    slot.cell = home;
+    next[i] = slot.head;
+    slot.head = static_cast<VertexIndex>(i);
   }
   return rep;
 }

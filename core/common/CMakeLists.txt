@@ -1,0 +1,4 @@
+target_sources(coverit_core PRIVATE
+  error.cpp
+  units.cpp
+)

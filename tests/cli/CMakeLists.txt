@@ -1,0 +1,2 @@
+coverit_add_test(test_cli_coverit coverit_cli_test.cpp nlohmann_json::nlohmann_json)
+add_dependencies(test_cli_coverit coverit coveritd coverit-sim)
