@@ -6,6 +6,7 @@
 #include <bit>
 #include <cmath>
 #include <numbers>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -162,6 +163,33 @@ TEST(Weld, ManyPointsOnAGrid) {
   for (std::size_t i = 0; i < n; ++i) {
     EXPECT_EQ(map[i], i);
     EXPECT_EQ(map[n + i], i);
+  }
+}
+
+TEST(Weld, AgreesWithTheQuadraticDefinition) {
+  // Clustered random points, many pairs near the tolerance, negative coordinates too.
+  std::mt19937 rng(12345);
+  std::uniform_real_distribution<double> centre(-0.05, 0.05), jitter(-0.0012, 0.0012);
+  std::vector<Vec3> p;
+  for (int c = 0; c < 300; ++c) {
+    const Vec3 o{centre(rng), centre(rng), centre(rng)};
+    for (int k = 0; k < 6; ++k) p.push_back(o + Vec3{jitter(rng), jitter(rng), jitter(rng)});
+  }
+  std::shuffle(p.begin(), p.end(), rng);
+  for (double tol : {1e-3, 2.5e-3, 1e-2}) {
+    // Reference: each point joins the earliest earlier representative closer than tol.
+    std::vector<std::size_t> reps;
+    std::vector<VertexIndex> expected(p.size());
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      std::size_t k = 0;
+      while (k < reps.size() && !(squared_norm(p[reps[k]] - p[i]) < tol * tol)) ++k;
+      if (k == reps.size()) reps.push_back(i);
+      expected[i] = static_cast<VertexIndex>(k);
+    }
+    std::size_t distinct = 0;
+    EXPECT_EQ(weld_map(p, tol, &distinct), expected) << tol;
+    EXPECT_EQ(distinct, reps.size()) << tol;
+    EXPECT_LT(distinct, p.size()) << tol;
   }
 }
 
