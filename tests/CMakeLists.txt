@@ -4,7 +4,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-add_library(coverit_test_support STATIC support/test_support.cpp)
+add_library(coverit_test_support STATIC support/test_support.cpp support/broken_corpus.cpp)
 target_link_libraries(coverit_test_support PUBLIC coverit_core GTest::gtest)
 target_include_directories(coverit_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(coverit_test_support PRIVATE

@@ -7,6 +7,7 @@
 #include <span>
 #include <string>
 
+#include "core/common/error.hpp"
 #include "core/mesh/validate.hpp"
 
 namespace coverit {
@@ -200,6 +201,13 @@ std::size_t remove_isolated_vertices(Mesh& m) {
 }  // namespace
 
 RepairResult repair(const Mesh& m, const RepairOptions& o) {
+  if (3 * m.faces.size() >= kNone)
+    throw InternalError("repair: too many faces (" + std::to_string(m.faces.size()) + ")");
+  for (std::size_t f = 0; f < m.faces.size(); ++f)
+    for (VertexIndex v : m.faces[f])
+      if (v >= m.vertices.size())
+        throw InternalError("repair: face " + std::to_string(f) + " uses vertex " + std::to_string(v) +
+                            " of " + std::to_string(m.vertices.size()));
   RepairResult r;
   r.mesh = m;
   Mesh& mesh = r.mesh;

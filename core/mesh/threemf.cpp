@@ -588,8 +588,9 @@ std::string write_3mf(const Mesh& m) {
       fail(std::string("cannot add ") + entry);
     }
     const auto i = static_cast<zip_uint64_t>(index);
-    // A fixed time stamp: the same mesh gives the same bytes.
-    if (zip_set_file_compression(z, i, ZIP_CM_DEFLATE, 0) < 0 || zip_file_set_mtime(z, i, 1577836800, 0) < 0)
+    // Deflate level 6 (zlib's usual): libzip's default, 9, is several times slower on
+    // mesh XML for a few percent. A fixed time stamp: the same mesh gives the same bytes.
+    if (zip_set_file_compression(z, i, ZIP_CM_DEFLATE, 6) < 0 || zip_file_set_mtime(z, i, 1577836800, 0) < 0)
       fail(std::string("cannot set up ") + entry);
   }
   if (zip_close(z) < 0) fail("cannot finish the zip");

@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "core/mesh/mesh_io.hpp"
+#include "tests/support/broken_corpus.hpp"
 #include "tests/support/test_support.hpp"
 
 using namespace coverit;
@@ -88,38 +89,7 @@ TEST(CoveritCli, VerbosePrintsLoadTime) {
 // fault, quickly, without a crash (the ASan build runs this too).
 TEST(CoveritCli, BrokenCorpusExitsOneWithClearMessage) {
   const auto dir = test::temp_dir();
-  std::string bin = write_stl_binary(test::unit_cube());
-  std::string truncated = bin.substr(0, bin.size() - 17);
-  std::string wrong_count = bin;
-  const std::uint32_t five = 5;
-  std::memcpy(wrong_count.data() + 80, &five, 4);
-  std::string nan_stl = bin;
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  std::memcpy(nan_stl.data() + 84 + 50 * 2 + 16, &nan, 4);
-  std::string garbage(4096, '\0');
-  for (std::size_t i = 0; i < garbage.size(); ++i) garbage[i] = char((i * 2654435761u) >> 13);
-  struct Case {
-    const char* file;
-    std::string bytes;
-    const char* fault;
-  };
-  const std::vector<Case> cases = {
-      {"truncated.stl", truncated, "truncated"},
-      {"wrong_count.stl", wrong_count, "disagrees"},
-      {"nan.stl", nan_stl, "NaN"},
-      {"nan.obj", "v 0 0 0\nv 1 nan 0\nv 0 1 0\nf 1 2 3\n", "not a finite number"},
-      {"index0.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n", "index 0"},
-      {"range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n", "out of range"},
-      {"range.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 5\n", "out of range"},
-      {"truncated.off", "OFF\n4 4 0\n0 0 0\n1 0 0\n", "truncated"},
-      {"empty.stl", "", "empty"},
-      {"empty.obj", "", "empty"},
-      {"garbage.stl", garbage, "STL"},
-      {"garbage.ply", "ply\n" + garbage, "ply"},
-      {"garbage.3mf", "PK\x03\x04" + garbage, "3mf"},
-      {"degenerate.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\nf 1 3 2\n", "degenerate"},
-  };
-  for (const Case& c : cases) {
+  for (const test::BrokenCase& c : test::broken_corpus()) {
     const auto p = dir / c.file;
     write_bytes(p, c.bytes);
     const auto t0 = std::chrono::steady_clock::now();
@@ -129,10 +99,10 @@ TEST(CoveritCli, BrokenCorpusExitsOneWithClearMessage) {
     EXPECT_NE(r.err.find(c.file), std::string::npos) << c.file << ": " << r.err;
     std::string lower = r.err;
     for (char& ch : lower) ch = char(std::tolower(static_cast<unsigned char>(ch)));
-    std::string fault = c.fault;
-    for (char& ch : fault) ch = char(std::tolower(static_cast<unsigned char>(ch)));
-    EXPECT_NE(lower.find(fault), std::string::npos) << c.file << ": " << r.err;
-    EXPECT_LT(s, 10.0) << c.file;  // generous: a hang shows here, speed is measured in bench/
+    // The fault word must be in the message itself, not only in the file name.
+    const std::string message = lower.substr(lower.find(c.file) + c.file.size());
+    EXPECT_NE(message.find(c.fault), std::string::npos) << c.file << ": " << r.err;
+    EXPECT_LT(s, 10.0) << c.file;  // a hang shows here; the 1 s figure is bench/broken_corpus's
   }
 }
 

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "core/common/error.hpp"
 #include "core/mesh/mesh_io.hpp"
 #include "core/mesh/validate.hpp"
 #include "core/mesh/weld.hpp"
@@ -442,6 +443,12 @@ TEST(Repair, NonManifoldSheetsAreOrientedEachOnItsOwn) {
   EXPECT_EQ(r.unorientable_components, 0u);
   EXPECT_EQ(r.flipped_faces, 0u);  // no manifold edge joins them: nothing to agree on
   EXPECT_EQ(r.mesh, m);
+}
+
+TEST(Repair, BadIndexIsAnInternalError) {
+  Mesh m = unit_cube();
+  m.faces.push_back({0, 1, 8});
+  EXPECT_THROW(repair(m), InternalError);
 }
 
 // ---- real meshes ----

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <iostream>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -601,6 +602,60 @@ TEST(ValidateRealMeshes, LionIsOpen) {
   EXPECT_GT(r.boundary_edges, 0u);
   EXPECT_GT(r.boundary_loops, 0u);
   EXPECT_FALSE(r.volume_mm3.has_value());
+}
+
+struct Expected {
+  const char* name;
+  std::size_t components;
+  std::size_t boundary_loops;
+  bool closed;
+  std::optional<int> genus;
+};
+
+TEST(ValidateRealMeshes, TopologyOfKnownMeshes) {
+  // Closed surfaces of known genus, open ones with their holes, several components.
+  const Expected table[] = {
+      {"3torus.off", 1, 0, true, 3},
+      {"double-torus-example.off", 1, 0, true, 2},
+      {"eight.off", 1, 0, true, 2},
+      {"knot1.off", 1, 0, true, 1},
+      {"knot2.off", 2, 0, true, 2},          // two linked tori
+      {"turbine.off", 1, 0, true, 11},
+      {"double-torus-3-holes.off", 1, 3, false, 2},
+      {"cube-ouvert.off", 1, 1, false, 0},
+      {"blobby_3cc.off", 3, 4, false, 0},
+      {"elephant-with-holes.off", 1, 106, false, 3},
+      {"triangular_hole.off", 1, 2, false, 0},  // an annulus
+      {"polygon_mesh.off", 1, 14, false, std::nullopt},  // 2 non-manifold vertices
+  };
+  for (const Expected& e : table) {
+    const MeshReport r = validate(load_off(e.name), fast());
+    EXPECT_EQ(r.components, e.components) << e.name;
+    EXPECT_EQ(r.boundary_loops, e.boundary_loops) << e.name;
+    EXPECT_EQ(r.closed, e.closed) << e.name;
+    EXPECT_EQ(r.genus, e.genus) << e.name;
+  }
+}
+
+TEST(ValidateRealMeshes, ShuffledOrientationIsOrientable) {
+  const MeshReport r = validate(load_off("blobby-shuffled.off"), fast());
+  EXPECT_GT(r.orientation_conflicts, 0u);
+  EXPECT_TRUE(r.orientable);
+  EXPECT_TRUE(r.closed);
+  EXPECT_EQ(r.genus, 0);
+  EXPECT_FALSE(r.volume_mm3.has_value());
+}
+
+TEST(ValidateRealMeshes, SelfIntersectionsAgreeWithCgalPmp) {
+  // Counts measured with CGAL::Polygon_mesh_processing::self_intersections on the same
+  // files read as CGAL Surface_mesh (triangle meshes without degenerate faces).
+  const std::pair<const char*, std::size_t> table[] = {
+      {"tetra_intersected_by_triangle.off", 1}, {"bull.off", 3},   {"elk.off", 7},
+      {"camel.off", 20},                        {"cow.off", 101},  {"bones.off", 366},
+      {"ChineseDragon-10kv.off", 38},           {"armadillo.off", 0},
+  };
+  for (const auto& [name, count] : table)
+    EXPECT_EQ(self_intersecting_pairs(load_off(name)).size(), count) << name;
 }
 
 }  // namespace
