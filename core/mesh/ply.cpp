@@ -13,10 +13,12 @@
 //
 // Before reading a binary element, its count is checked against the bytes that remain
 // (each record needs at least its scalars and list counts, and a face at least three
-// indices): a count that cannot fit is refused before anything is allocated. ASCII
-// counts only bound what is reserved; reading stops at the record where the text ends.
-// Lists are checked against the remaining bytes before their items are read. Elements and records are numbered from 0 in
-// messages ("file ends in face 7" = faces 0..6 are complete).
+// indices): a count that cannot fit is refused before anything is allocated; so is a
+// binary list count. ASCII counts only bound what is reserved: reading stops at the
+// record where the text ends, and a list's items must be on its record's line.
+//
+// Records are numbered from 0 in messages ("file ends in face 7": faces 0..6 are
+// complete). Text errors name the line, binary errors the byte offset of the record.
 #include <algorithm>
 #include <bit>
 #include <charconv>
