@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "core/mesh/mesh_io.hpp"
+#include "core/mesh/validate.hpp"
 
 using namespace coverit;
 namespace fs = std::filesystem;
@@ -153,5 +154,15 @@ int main(int argc, char** argv) {
     }
   }
   fs::remove_all(tmp);
+
+  // Validation of the loaded mesh (what `coverit info` does after loading).
+  std::printf("\n%-34s %8s %12s\n", "validate bunny00.off", "faces", "ms");
+  for (bool si : {false, true}) {
+    ValidateOptions vo;
+    vo.self_intersections = si;
+    std::size_t faces = 0;
+    const double ms = median_ms([&] { return validate(big, vo).faces; }, 5, &faces);
+    std::printf("%-34s %8zu %12.1f\n", si ? "with self-intersections" : "topology only", faces, ms);
+  }
   return ok ? 0 : 1;
 }

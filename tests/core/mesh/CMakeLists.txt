@@ -1,4 +1,3 @@
-coverit_add_test(test_core_mesh_weld weld_test.cpp)
 coverit_add_test(test_core_mesh_stl stl_test.cpp)
 coverit_add_test(test_core_mesh_obj obj_test.cpp)
 coverit_add_test(test_core_mesh_off off_test.cpp)

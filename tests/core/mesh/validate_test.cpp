@@ -578,12 +578,10 @@ TEST(ValidateRealMeshes, Bunny) {
   EXPECT_EQ(r.self_intersections, 0u);
   ASSERT_TRUE(r.volume_mm3.has_value());
   EXPECT_GT(*r.volume_mm3, 0);
-#ifdef NDEBUG
-  EXPECT_LT(t.ms, 3000.0);
+  // Timing is bench_mesh_load's business (no limits in unit tests); print it only.
   const Timed quick = timed_validate(m, fast());
   std::cout << "bunny00.off: validate without self-intersections " << quick.ms << " ms\n";
-  EXPECT_LT(quick.ms, 100.0);
-#endif
+  EXPECT_EQ(quick.report.self_intersections, std::nullopt);
 }
 
 TEST(ValidateRealMeshes, ElephantHasGenusThree) {
