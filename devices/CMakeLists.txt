@@ -1,7 +1,21 @@
-# coverit_devices: transports, protocol codecs, drivers, profiles, cut planning.
+# coverit_devices: profiles, transports, protocol codecs, drivers (cut planning later).
+pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
+pkg_check_modules(LIBSERIALPORT REQUIRED IMPORTED_TARGET libserialport)
+
 add_library(coverit_devices STATIC
-  device_library.cpp
+  profile/cutter_profile.cpp
+  protocol/toolpath.cpp
+  protocol/numbers.cpp
+  protocol/hpgl.cpp
+  protocol/gpgl.cpp
+  protocol/grbl.cpp
+  transport/fd_transport.cpp
+  transport/termios_transport.cpp
+  transport/tcp_transport.cpp
+  transport/serialport_transport.cpp
+  transport/usb_transport.cpp
 )
 target_include_directories(coverit_devices PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(coverit_devices PUBLIC coverit_core)
+target_compile_definitions(coverit_devices PRIVATE COVERIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(coverit_devices PUBLIC coverit_core PRIVATE tinyxml2::tinyxml2 PkgConfig::LIBUSB PkgConfig::LIBSERIALPORT)
 coverit_configure_target(coverit_devices)

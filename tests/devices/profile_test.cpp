@@ -1,0 +1,118 @@
+// Every shipped cutter profile loads; every malformed one in the corpus fails with its
+// file and line.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "core/common/error.hpp"
+#include "devices/profile/cutter_profile.hpp"
+
+using namespace coverit;
+using namespace coverit::devices;
+
+namespace {
+std::filesystem::path src() { return COVERIT_TEST_SOURCE_DIR; }
+}  // namespace
+
+TEST(CutterProfiles, EveryShippedProfileLoads) {
+  const auto all = load_cutter_profiles(src() / "firmware_profiles" / "cutters");
+  ASSERT_GE(all.size(), 7u);
+  for (const CutterProfile& p : all) {
+    SCOPED_TRACE(p.id);
+    EXPECT_FALSE(p.vendor.empty());
+    EXPECT_TRUE(p.protocol == "hpgl" || p.protocol == "gpgl" || p.protocol == "grbl");
+    EXPECT_GT(p.units_per_mm, 0);
+    EXPECT_FALSE(p.tools.empty());
+    EXPECT_GT(p.buffer.bytes, 0u);
+  }
+  for (const char* id : {"silhouette-cameo-3", "silhouette-cameo-4", "silhouette-portrait-3", "graphtec-ce6000-hpgl",
+                         "graphtec-ce6000-gpgl", "roland-gs-24", "generic-hpgl-serial", "grbl-drag-knife"}) {
+    EXPECT_TRUE(std::any_of(all.begin(), all.end(), [&](const CutterProfile& p) { return p.id == id; })) << id;
+  }
+}
+
+TEST(CutterProfiles, FactsOfTheListedDevices) {
+  const auto dir = src() / "firmware_profiles" / "cutters";
+  const auto cameo3 = find_cutter_profile(dir, "silhouette-cameo-3");
+  ASSERT_TRUE(cameo3.usb);
+  EXPECT_EQ(cameo3.usb->vendor_id, 0x0b4d);
+  EXPECT_EQ(cameo3.usb->product_id, 0x112f);
+  EXPECT_EQ(cameo3.usb->endpoint_out, 0x01);
+  EXPECT_EQ(cameo3.usb->endpoint_in, 0x82);
+  EXPECT_EQ(cameo3.units_per_mm, 20);
+  EXPECT_TRUE(cameo3.quirks.yx_order);
+  EXPECT_EQ(cameo3.init, std::string("\x1b\x04"));
+  EXPECT_EQ(find_cutter_profile(dir, "silhouette-cameo-4").usb->product_id, 0x1137);
+  EXPECT_EQ(find_cutter_profile(dir, "silhouette-portrait-3").usb->product_id, 0x113a);
+
+  const auto hp = find_cutter_profile(dir, "generic-hpgl-serial");
+  ASSERT_TRUE(hp.serial);
+  EXPECT_EQ(hp.serial->baud, 9600);
+  EXPECT_EQ(hp.serial->data_bits, 8);
+  EXPECT_EQ(hp.serial->parity, Parity::None);
+  EXPECT_EQ(hp.serial->stop_bits, 1);
+  EXPECT_EQ(hp.serial->flow, FlowControl::XonXoff);
+  EXPECT_EQ(hp.units_per_mm, 40);  // 1016 per inch
+  EXPECT_NEAR(hp.units_per_mm * 25.4, 1016, 1e-9);
+  EXPECT_EQ(hp.buffer.fill, FlowControl::XonXoff);
+
+  const auto grbl = find_cutter_profile(dir, "grbl-drag-knife");
+  EXPECT_EQ(grbl.serial->baud, 115200);
+  EXPECT_EQ(grbl.buffer.bytes, 128u);
+  EXPECT_EQ(grbl.buffer.fill, FlowControl::GrblCount);
+  EXPECT_EQ(grbl.init, "G21\nG90\n");
+  EXPECT_GT(grbl.find_tool("knife")->blade_offset_mm, 0);
+
+  const auto roland = find_cutter_profile(dir, "roland-gs-24");
+  EXPECT_TRUE(roland.usb->printer_class);
+  EXPECT_EQ(roland.force.unit, "g");
+  EXPECT_EQ(find_cutter_profile(dir, "graphtec-ce6000-gpgl").units_per_mm, 10);
+}
+
+TEST(CutterProfiles, UnknownIdListsTheKnownOnes) {
+  try {
+    find_cutter_profile(src() / "firmware_profiles" / "cutters", "no-such-cutter");
+    FAIL();
+  } catch (const UserError& e) {
+    EXPECT_NE(std::string(e.what()).find("generic-hpgl-serial"), std::string::npos) << e.what();
+  }
+}
+
+TEST(CutterProfiles, EveryMalformedProfileGivesFileAndLine) {
+  const auto dir = src() / "tests" / "devices" / "profiles_bad";
+  int checked = 0;
+  const std::regex expect_re("<!-- expect-line: ([0-9]+) expect: (.*) -->");
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    if (e.path().extension() != ".xml") continue;
+    SCOPED_TRACE(e.path().filename().string());
+    std::ifstream in(e.path());
+    std::string first;
+    std::getline(in, first);
+    std::smatch m;
+    ASSERT_TRUE(std::regex_match(first, m, expect_re)) << "corpus file lacks its expect comment";
+    const std::size_t line = std::stoul(m[1]);
+    const std::string what = m[2];
+    try {
+      load_cutter_profile(e.path());
+      ADD_FAILURE() << "loaded a malformed profile";
+    } catch (const UserError& err) {
+      const std::string msg = err.what();
+      EXPECT_EQ(err.file(), e.path().string());
+      EXPECT_EQ(err.line(), line) << msg;
+      EXPECT_NE(msg.find(e.path().string() + ":" + std::to_string(line) + ":"), std::string::npos) << msg;
+      EXPECT_NE(msg.find(what), std::string::npos) << msg;
+    }
+    ++checked;
+  }
+  EXPECT_GE(checked, 20);
+}
+
+TEST(CutterProfiles, Unescape) {
+  EXPECT_EQ(unescape_bytes("\\e\\x04IN;\\r\\n\\\\"), std::string("\x1b\x04IN;\r\n\\"));
+  EXPECT_FALSE(unescape_bytes("\\x4"));
+  EXPECT_FALSE(unescape_bytes("\\xg0"));
+  EXPECT_FALSE(unescape_bytes("abc\\"));
+}

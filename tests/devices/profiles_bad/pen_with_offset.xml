@@ -1,0 +1,14 @@
+<!-- expect-line: 11 expect: no blade offset -->
+<cutter schema="1" vendor="V" model="M" protocol="hpgl">
+  <transports>
+    <serial baud="9600" flow="xonxoff"/>
+  </transports>
+  <units per-mm="40"/>
+  <area width-mm="600" length-mm="1000"/>
+  <speed min="1" max="80" default="20" unit="cm/s"/>
+  <force min="10" max="400" default="80" unit="g"/>
+  <tools>
+    <tool name="pen" kind="pen" blade-offset-mm="0.3"/>
+  </tools>
+  <buffer bytes="1024" fill="xonxoff"/>
+</cutter>
