@@ -14,6 +14,11 @@ add_library(coverit_devices STATIC
   transport/tcp_transport.cpp
   transport/serialport_transport.cpp
   transport/usb_transport.cpp
+  driver/driver.cpp
+  driver/link.cpp
+  driver/hpgl_driver.cpp
+  driver/gpgl_driver.cpp
+  driver/grbl_driver.cpp
 )
 target_include_directories(coverit_devices PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(coverit_devices PRIVATE COVERIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

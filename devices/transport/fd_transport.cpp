@@ -88,9 +88,9 @@ IoStatus FdTransport::read(std::span<std::uint8_t> out, Deadline deadline) {
   for (;;) {
     const ssize_t n = ::read(fd_, out.data(), out.size());
     if (n > 0) return IoStatus::good(static_cast<std::size_t>(n));
-    if (n == 0) return IoStatus::fail(IoCode::Closed, description_ + ": end of stream (the device closed the link)");
-    if (errno == EINTR) continue;
-    if (errno != EAGAIN && errno != EWOULDBLOCK)
+    if (n == 0 && !::isatty(fd_)) return IoStatus::fail(IoCode::Closed, description_ + ": end of stream (the device closed the link)");
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK)
       return IoStatus::fail(code_from_errno(errno), description_ + ": read: " + std::strerror(errno));
     const int wait = ms_until(deadline);
     if (wait == 0) return IoStatus::fail(IoCode::Timeout, description_ + ": read timed out");

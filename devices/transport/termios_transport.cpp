@@ -54,7 +54,7 @@ public:
     if (s_.rtscts) t.c_cflag |= CRTSCTS;
     t.c_iflag &= ~static_cast<tcflag_t>(IXON | IXOFF | IXANY);
     if (s_.xonxoff) t.c_iflag |= IXON | IXOFF;
-    t.c_cc[VMIN] = 0;
+    t.c_cc[VMIN] = 1;
     t.c_cc[VTIME] = 0;
     if (::tcsetattr(fd_, TCSANOW, &t) != 0) return fail_and_close("cannot set the line settings");
     return IoStatus::good();
