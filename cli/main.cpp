@@ -24,6 +24,8 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
+  } catch (const CLI::RuntimeError& e) {
+    return e.get_exit_code();  // a command's own exit code (cut: 3 on a device failure)
   } catch (const CLI::ParseError& e) {
     app.exit(e);
     return kUsage;

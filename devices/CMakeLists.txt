@@ -14,6 +14,7 @@ add_library(coverit_devices STATIC
   transport/tcp_transport.cpp
   transport/serialport_transport.cpp
   transport/usb_transport.cpp
+  plan/svg_input.cpp
   driver/driver.cpp
   driver/link.cpp
   driver/hpgl_driver.cpp

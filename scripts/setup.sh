@@ -11,6 +11,7 @@ APT_PACKAGES=(
   libcgal-dev libgmp-dev libmpfr-dev libboost-dev libeigen3-dev
   libtinyxml2-dev libzip-dev zlib1g-dev
   libusb-1.0-0-dev libserialport-dev
+  hp2xx
   nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev
   libcgal-demo
