@@ -536,18 +536,12 @@ TEST(SelfIntersections, CancelsThroughProgress) {
 
 // ---- scale ----
 
-TEST(Validate, LargeTorusIsFast) {
-  const Mesh m = torus(1000, 500);  // 1M faces
-  const auto t0 = std::chrono::steady_clock::now();
+TEST(Validate, LargeTorusHasGenusOne) {
+  const Mesh m = torus(500, 200);  // 200k faces; speed is measured in bench/, not here
   const MeshReport r = validate(m, fast());
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  EXPECT_EQ(r.faces, 1000000u);
+  EXPECT_EQ(r.faces, 200000u);
   EXPECT_EQ(r.genus, 1);
   EXPECT_TRUE(r.closed);
-  RecordProperty("validate_1M_faces_s", std::to_string(s));
-#ifdef NDEBUG
-  EXPECT_LT(s, 5.0);
-#endif
 }
 
 // ---- real meshes (data/meshes/cgal) ----
