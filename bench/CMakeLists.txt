@@ -3,3 +3,8 @@ add_executable(bench_mesh_load mesh_load.cpp)
 target_link_libraries(bench_mesh_load PRIVATE coverit_core)
 set_target_properties(bench_mesh_load PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
 coverit_configure_target(bench_mesh_load)
+
+add_executable(bench_print print.cpp)
+target_link_libraries(bench_print PRIVATE coverit_core)
+set_target_properties(bench_print PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+coverit_configure_target(bench_print)

@@ -1,0 +1,1 @@
+coverit_add_test(test_core_print_offset offset_test.cpp)
