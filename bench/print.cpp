@@ -12,6 +12,7 @@
 // Usage: bench_print [DATA_DIR] (default: data/).
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -60,6 +61,9 @@ void offset_row(const std::string& name, const Mesh& m, double t) {
 void simplify_rows(const std::string& name, const Mesh& m, std::size_t target) {
   SimplifyOptions so;
   so.target_faces = target;
+  if (const char* w = std::getenv("HW")) so.height_weight = std::atof(w);
+  if (const char* w = std::getenv("FW")) so.flat_weight = std::atof(w);
+  if (const char* w = std::getenv("ND")) so.max_normal_deviation_deg = std::atof(w);
   const SimplifyResult a = simplify(m, so);
   EdgeCollapseOptions eo;
   eo.target_faces = target;
@@ -79,6 +83,7 @@ void simplify_rows(const std::string& name, const Mesh& m, std::size_t target) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  const bool only_simplify = std::getenv("ONLY_SIMPLIFY") != nullptr;
   const fs::path data = argc > 1 ? fs::path(argv[1]) : fs::path("data");
   const fs::path cgal = data / "meshes" / "cgal";
   auto load = [&](const fs::path& p, double size) {
@@ -87,6 +92,7 @@ int main(int argc, char** argv) {
     return load_mesh(p, lo).mesh;
   };
 
+  if (!only_simplify) {
   std::printf("== inward offset by 3 mm (models scaled to 150 mm) ==\n");
   std::printf("%-10s %7s %7s %8s %8s %6s %6s %8s %8s %7s %5s %5s | %8s %6s\n", "model", "faces", "voxel", "ms",
               "out", "valid", "selfX", "dev.max", "dev.p99", "<=5%", "thin", "lost", "naive.ms", "selfX");
@@ -95,6 +101,7 @@ int main(int argc, char** argv) {
   offset_row("bunny00", load(cgal / "bunny00.off", 150), 3.0);
   offset_row("cow", load(cgal / "cow.off", 150), 3.0);
   offset_row("elephant", load(cgal / "elephant.off", 150), 3.0);
+  }
 
   std::printf("\n== simplification to a face count (models scaled to 150 mm; Hausdorff in mm) ==\n");
   std::printf("%-10s %-14s %7s %7s %9s %9s %9s %9s %6s %6s %5s\n", "model", "method", "faces", "out", "ms",

@@ -80,6 +80,8 @@ public:
     opp_.assign(nf * 3, kNone);
     alive_.assign(nf, 1);
     err_.assign(nf, 0.0);
+    head_.assign(nf, kNone);
+    link_.assign(nv, kNone);
     out_.assign(nv, kNone);
     locked_.assign(nv, 0);
     stamp_.assign(nv, 0);
@@ -155,7 +157,8 @@ public:
       if ((++steps & 0x3ff) == 0) report_progress(o_.progress, "simplify", double(start_faces - faces_) / span * 0.9);
     }
     r.reached_target = target == 0 || faces_ <= target;
-    r.estimated_error_mm = max_err_;
+    for (std::size_t f = 0; f < alive_.size(); ++f)
+      if (alive_[f]) r.estimated_error_mm = std::max(r.estimated_error_mm, err_[f]);
     // Compact.
     std::vector<VertexIndex> remap(nv, VertexIndex(-1));
     for (std::size_t f = 0; f < alive_.size(); ++f) {
@@ -195,15 +198,23 @@ private:
   }
 
   double cost(VertexIndex v) {
-    double angles = 0, area = 0;
+    double angles = 0, area = 0, err = 0;
+    Vec3 n{}, centre{};
     for (int i = 0; i < ring_n_; ++i) {
       const Vec3 a = pos_[ring_[i]] - pos_[v], b = pos_[ring_[(i + 1) % ring_n_]] - pos_[v];
       const Vec3 c = cross(a, b);
       const double s = norm(c);
+      n += c;
+      centre += pos_[ring_[i]];
       area += 0.5 * s;
       angles += std::atan2(s, dot(a, b));
+      err = std::max(err, err_[std::size_t(ring_face_[i])]);
     }
-    return area * (std::abs(2 * std::numbers::pi - angles) + o_.flat_weight);
+    // The height of v over its ring's plane, plus the error already carried by its
+    // faces: what removing v would add to the distance from the input.
+    const double height = std::abs(dot(pos_[v] - centre / double(ring_n_), normalized(n)));
+    return area * (std::abs(2 * std::numbers::pi - angles) + o_.flat_weight) +
+           o_.height_weight * (height + err) * std::sqrt(area);
   }
 
   void push(VertexIndex v) {
@@ -344,9 +355,6 @@ private:
     if (!triangulate()) return false;
 
     // 3D checks on the new triangles.
-    double new_err = 0;
-    for (int i = 0; i < k; ++i) new_err = std::max(new_err, err_[std::size_t(ring_face_[i])]);
-    double dist = std::numeric_limits<double>::infinity();
     for (int t = 0; t < ntri_; ++t) {
       const Vec3 a = pos_[ring_[tri_[t][0]]], b = pos_[ring_[tri_[t][1]]], c = pos_[ring_[tri_[t][2]]];
       const Vec3 cn = cross(b - a, c - a);
@@ -354,7 +362,6 @@ private:
       if (!(len > 0)) return false;
       tn_[t] = cn / len;
       if (dot(tn_[t], n) < cos_normal_) return false;
-      dist = std::min(dist, point_triangle_distance(pos_[v], a, b, c));
       for (int j = 0; j < 3; ++j) {
         const int p = tri_[t][j], q = tri_[t][(j + 1) % 3];
         if ((q - p + k) % k == 1) {
@@ -374,16 +381,76 @@ private:
     for (int x = 0; x < ntri_; ++x)
       for (int y = x + 1; y < ntri_; ++y)
         if (dot(tn_[x], tn_[y]) < 0) return false;
-    new_err += dist;
+    // The removed input vertices the fan carried, and v itself, move to their nearest
+    // new triangle; the largest distance is the new error.
+    pts_.clear();
+    pts_.push_back(v);
+    for (int i = 0; i < k; ++i)
+      for (std::int32_t x = head_[std::size_t(ring_face_[i])]; x != kNone; x = link_[std::size_t(x)]) pts_.push_back(VertexIndex(x));
+    pt_tri_.resize(pts_.size());
+    pt_dist_.resize(pts_.size());
+    double new_err = 0;
+    for (std::size_t i = 0; i < pts_.size(); ++i) {
+      double best = std::numeric_limits<double>::infinity();
+      int arg = 0;
+      for (int t = 0; t < ntri_; ++t) {
+        const double d = point_triangle_distance(pos_[pts_[i]], pos_[ring_[tri_[t][0]]], pos_[ring_[tri_[t][1]]],
+                                                 pos_[ring_[tri_[t][2]]]);
+        if (d < best) {
+          best = d;
+          arg = t;
+        }
+      }
+      pt_tri_[i] = arg;
+      pt_dist_[i] = best;
+      new_err = std::max(new_err, best);
+    }
+    // Both surfaces between the vertices: the fan's triangle centres to the new patch,
+    // the new triangles' centres and diagonal midpoints to the fan (plus the error the
+    // fan already carried).
+    double fan_err = 0;
+    for (int i = 0; i < k; ++i) fan_err = std::max(fan_err, err_[std::size_t(ring_face_[i])]);
+    auto to_new = [&](const Vec3& p) {
+      double best = std::numeric_limits<double>::infinity();
+      for (int t = 0; t < ntri_; ++t)
+        best = std::min(best, point_triangle_distance(p, pos_[ring_[tri_[t][0]]], pos_[ring_[tri_[t][1]]], pos_[ring_[tri_[t][2]]]));
+      return best;
+    };
+    auto to_fan = [&](const Vec3& p) {
+      double best = std::numeric_limits<double>::infinity();
+      for (int i = 0; i < k; ++i)
+        best = std::min(best, point_triangle_distance(p, pos_[v], pos_[ring_[i]], pos_[ring_[(i + 1) % k]]));
+      return best;
+    };
+    for (int i = 0; i < k; ++i)
+      new_err = std::max(new_err, fan_err + to_new((pos_[v] + pos_[ring_[i]] + pos_[ring_[(i + 1) % k]]) / 3.0));
+    for (int t = 0; t < ntri_; ++t) {
+      const Vec3 a = pos_[ring_[tri_[t][0]]], b = pos_[ring_[tri_[t][1]]], c = pos_[ring_[tri_[t][2]]];
+      new_err = std::max(new_err, fan_err + to_fan((a + b + c) / 3.0));
+      for (int j = 0; j < 3; ++j) {
+        const int p = tri_[t][j], q = tri_[t][(j + 1) % 3];
+        if (p < q && (q - p) % k != 1 && (p - q + k) % k != 1)
+          new_err = std::max(new_err, fan_err + to_fan((pos_[ring_[p]] + pos_[ring_[q]]) * 0.5));
+      }
+    }
     if (o_.max_hausdorff_mm > 0 && new_err > o_.max_hausdorff_mm) return false;
+    surface_err_ = new_err;
 
     // Commit: new faces take the first k−2 face slots of the fan.
     std::int32_t diag_he[kMaxRing][kMaxRing];
     for (int t = 0; t < ntri_; ++t)
       for (int j = 0; j < 3; ++j) diag_he[tri_[t][j]][tri_[t][(j + 1) % 3]] = kNone;
+    for (int i = 0; i < k; ++i) head_[std::size_t(ring_face_[i])] = kNone;
+    for (int t = 0; t < ntri_; ++t) err_[std::size_t(ring_face_[t])] = 0;
+    for (std::size_t i = 0; i < pts_.size(); ++i) {
+      const std::size_t f = std::size_t(ring_face_[pt_tri_[i]]);
+      link_[pts_[i]] = head_[f];
+      head_[f] = std::int32_t(pts_[i]);
+      err_[f] = std::max(err_[f], pt_dist_[i]);
+    }
+    for (int t = 0; t < ntri_; ++t) err_[std::size_t(ring_face_[t])] = std::max(err_[std::size_t(ring_face_[t])], surface_err_);
     for (int t = 0; t < ntri_; ++t) {
       const std::size_t f = std::size_t(ring_face_[t]);
-      err_[f] = new_err;
       for (int j = 0; j < 3; ++j) {
         const std::size_t h = 3 * f + std::size_t(j);
         const int p = tri_[t][j], q = tri_[t][(j + 1) % 3];
@@ -403,7 +470,6 @@ private:
     for (int t = ntri_; t < k; ++t) alive_[std::size_t(ring_face_[t])] = 0;
     out_[v] = kNone;
     faces_ -= 2;
-    max_err_ = std::max(max_err_, new_err);
     return true;
   }
 
@@ -416,7 +482,13 @@ private:
   std::vector<VertexIndex> fv_;        // halfedge h: origin vertex; face h / 3
   std::vector<std::int32_t> opp_;      // opposite halfedge or kNone
   std::vector<std::uint8_t> alive_;    // per face slot
-  std::vector<double> err_;            // per face: bound on removed vertices' distance, mm
+  std::vector<double> err_;            // per face: largest distance of its removed vertices, mm
+  std::vector<std::int32_t> head_;     // per face: first removed input vertex it carries
+  std::vector<std::int32_t> link_;     // per vertex: next removed vertex on the same face
+  std::vector<VertexIndex> pts_;       // scratch of one removal (kept, so no reallocation)
+  std::vector<int> pt_tri_;
+  std::vector<double> pt_dist_;
+  double surface_err_ = 0;             // error estimate of the removal being committed
   std::vector<std::int32_t> out_;      // per vertex: an outgoing halfedge (kNone = removed)
   std::vector<std::uint8_t> locked_;
   std::vector<std::uint32_t> stamp_;
@@ -424,7 +496,6 @@ private:
   std::uint32_t mark_stamp_ = 0;
   std::priority_queue<Entry> heap_;
   std::size_t faces_ = 0;
-  double max_err_ = 0;
   double cos_normal_ = 0.5;
   double area_eps_ = 0;
   // Scratch of one removal.
@@ -445,6 +516,8 @@ SimplifyResult simplify(const Mesh& m, const SimplifyOptions& o) {
     throw UserError("SimplifyOptions.target_faces", 0, "give a target face count or a Hausdorff bound (max_hausdorff_mm)");
   if (!(o.max_hausdorff_mm >= 0) || !std::isfinite(o.max_hausdorff_mm))
     throw UserError("SimplifyOptions.max_hausdorff_mm", 0, "must be 0 (no bound) or a positive number of millimetres");
+  if (!(o.height_weight >= 0) || !std::isfinite(o.height_weight))
+    throw UserError("SimplifyOptions.height_weight", 0, "must be 0 or positive");
   if (!(o.flat_weight >= 0) || !std::isfinite(o.flat_weight))
     throw UserError("SimplifyOptions.flat_weight", 0, "must be 0 or positive");
   if (!(o.max_normal_deviation_deg > 0 && o.max_normal_deviation_deg < 90))

@@ -28,15 +28,21 @@ struct SimplifyOptions {
   /// Stop when the mesh has at most this many faces. 0 = no face target (then
   /// max_hausdorff_mm must be set).
   std::size_t target_faces = 0;
-  /// Never remove a vertex when the estimated distance of the removed vertices to the
-  /// simplified surface would exceed this, mm. 0 = no bound.
+  /// Never remove a vertex when a removed input vertex would end up farther than this
+  /// from the simplified surface, mm (each face carries the removed vertices nearest to
+  /// it; a removal re-measures those of its fan). 0 = no bound.
   double max_hausdorff_mm = 0;
   /// Cost = incident area × (|angle defect| + flat_weight): the weight (radians) orders
   /// flat regions by area and keeps curved ones longer. ≥ 0.
   double flat_weight = 0.02;
+  /// Adds height_weight × (height of the vertex over its ring's plane + the error its
+  /// faces already carry) × √(incident area) to the cost, so that saddles (zero angle
+  /// defect, yet curved) and already simplified regions are removed later. Unitless,
+  /// ≥ 0; 0 = the paper's cost alone.
+  double height_weight = 1.0;
   /// Largest angle between a new triangle's normal and the hole's projection normal,
   /// degrees, in (0, 90).
-  double max_normal_deviation_deg = 60;
+  double max_normal_deviation_deg = 45;
   /// Edges kept as they are (seams, creases): both end vertices are never removed.
   std::vector<std::array<VertexIndex, 2>> hard_edges;
   /// Measure the Hausdorff distance to the input (sampled, both directions).
@@ -53,7 +59,7 @@ struct SimplifyResult {
   std::size_t removed_vertices = 0;
   std::size_t rejected_removals = 0;  ///< removals refused by a check
   bool reached_target = false;      ///< target_faces reached (or no target)
-  double estimated_error_mm = 0;    ///< bound on removed vertices' distance kept during the run
+  double estimated_error_mm = 0;    ///< largest distance of a removed input vertex to the result, mm
   HausdorffResult hausdorff;        ///< measured (if measure_hausdorff)
   MeshReport report;                ///< validation of the result
   double time_ms = 0;               ///< simplification alone
