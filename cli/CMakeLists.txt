@@ -5,6 +5,8 @@ add_executable(coverit
   commands/convert.cpp
   commands/devices.cpp
   commands/cut.cpp
+  commands/offset.cpp
+  commands/simplify.cpp
 )
 target_link_libraries(coverit PRIVATE coverit_core CLI11::CLI11 nlohmann_json::nlohmann_json)
 coverit_configure_target(coverit)

@@ -10,6 +10,8 @@ void register_info(CLI::App& app, GlobalOptions& g);
 void register_convert(CLI::App& app, GlobalOptions& g);
 void register_devices(CLI::App& app, GlobalOptions& g);
 void register_cut(CLI::App& app, GlobalOptions& g);
+void register_offset(CLI::App& app, GlobalOptions& g);
+void register_simplify(CLI::App& app, GlobalOptions& g);
 
 /// Adds every subcommand, in the order --help lists them.
 inline void register_commands(CLI::App& app, GlobalOptions& g) {
@@ -17,6 +19,8 @@ inline void register_commands(CLI::App& app, GlobalOptions& g) {
   register_convert(app, g);
   register_devices(app, g);
   register_cut(app, g);
+  register_offset(app, g);
+  register_simplify(app, g);
 }
 
 }  // namespace coverit::cli
