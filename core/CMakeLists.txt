@@ -9,3 +9,6 @@ coverit_configure_target(coverit_core)
 
 add_subdirectory(common)
 add_subdirectory(mesh)
+add_subdirectory(segment)
+add_subdirectory(material)
+add_subdirectory(project)

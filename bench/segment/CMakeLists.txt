@@ -1,0 +1,5 @@
+add_executable(bench_segment segment_bench.cpp vsa.cpp)
+target_link_libraries(bench_segment PRIVATE coverit_core CGAL::CGAL)
+target_compile_definitions(bench_segment PRIVATE COVERIT_DATA_DIR="${COVERIT_DATA_DIR}")
+set_target_properties(bench_segment PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+coverit_configure_target(bench_segment)

@@ -1,0 +1,153 @@
+#include "core/material/material.hpp"
+
+#include <tinyxml2.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdlib>
+#include <set>
+
+#include "core/common/error.hpp"
+#include "core/mesh/mesh_io.hpp"
+
+namespace coverit {
+
+std::optional<Grain> parse_grain(std::string_view s) {
+  if (s == "none") return Grain::None;
+  if (s == "lengthwise") return Grain::Lengthwise;
+  if (s == "nap") return Grain::Nap;
+  return std::nullopt;
+}
+
+std::string to_string(Grain g) {
+  switch (g) {
+    case Grain::None: return "none";
+    case Grain::Lengthwise: return "lengthwise";
+    case Grain::Nap: return "nap";
+  }
+  return "none";
+}
+
+namespace {
+
+std::string trimmed(const char* s) {
+  std::string_view v = s ? s : "";
+  while (!v.empty() && std::isspace(static_cast<unsigned char>(v.front()))) v.remove_prefix(1);
+  while (!v.empty() && std::isspace(static_cast<unsigned char>(v.back()))) v.remove_suffix(1);
+  return std::string(v);
+}
+
+double parse_number(const tinyxml2::XMLElement* e, const std::string& file, double lo, double hi) {
+  const std::string t = trimmed(e->GetText());
+  double v = 0;
+  const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
+  if (t.empty() || r.ec != std::errc() || r.ptr != t.data() + t.size() || !std::isfinite(v))
+    throw UserError(file, e->GetLineNum(), std::string("<") + e->Name() + ">: '" + t + "' is not a number");
+  if (v < lo || v > hi)
+    throw UserError(file, e->GetLineNum(),
+                    std::string("<") + e->Name() + ">: " + t + " is out of range [" + std::to_string(lo) + ", " +
+                        std::to_string(hi) + "]");
+  return v;
+}
+
+}  // namespace
+
+Material parse_material_xml(std::string_view xml, const std::string& file) {
+  tinyxml2::XMLDocument doc;
+  if (doc.Parse(xml.data(), xml.size()) != tinyxml2::XML_SUCCESS)
+    throw UserError(file, static_cast<std::size_t>(std::max(0, doc.ErrorLineNum())),
+                    std::string("malformed XML: ") + (doc.ErrorStr() ? doc.ErrorStr() : "?"));
+  const tinyxml2::XMLElement* root = doc.RootElement();
+  if (!root || std::string_view(root->Name()) != "material")
+    throw UserError(file, root ? root->GetLineNum() : 0, "the root element must be <material>");
+  Material m;
+  m.file = file;
+  for (const tinyxml2::XMLAttribute* a = root->FirstAttribute(); a; a = a->Next()) {
+    if (std::string_view(a->Name()) == "name") m.name = trimmed(a->Value());
+    else throw UserError(file, root->GetLineNum(), std::string("<material>: unknown attribute '") + a->Name() + "'");
+  }
+  if (m.name.empty()) throw UserError(file, root->GetLineNum(), "<material>: attribute 'name' is missing or empty");
+  std::set<std::string> seen;
+  for (const tinyxml2::XMLElement* e = root->FirstChildElement(); e; e = e->NextSiblingElement()) {
+    const std::string n = e->Name();
+    const std::size_t line = e->GetLineNum();
+    if (!seen.insert(n).second) throw UserError(file, line, "<" + n + "> given twice");
+    if (e->FirstChildElement()) throw UserError(file, line, "<" + n + "> must hold text only");
+    if (n == "description") {
+      m.description = trimmed(e->GetText());
+    } else if (n == "developability_tolerance") {
+      m.dev_tolerance = parse_number(e, file, 1e-6, 1.0);
+    } else if (n == "stretch_limit") {
+      m.stretch_limit = parse_number(e, file, 1.0, 2.0);
+    } else if (n == "thickness_mm") {
+      m.thickness_mm = parse_number(e, file, 0.0, 50.0);
+    } else if (n == "grain") {
+      const std::string t = trimmed(e->GetText());
+      const auto g = parse_grain(t);
+      if (!g) throw UserError(file, line, "<grain>: '" + t + "' is not none, lengthwise or nap");
+      m.grain = *g;
+    } else if (n == "one_sided") {
+      const std::string t = trimmed(e->GetText());
+      if (t == "true") m.one_sided = true;
+      else if (t == "false") m.one_sided = false;
+      else throw UserError(file, line, "<one_sided>: '" + t + "' is not true or false");
+    } else {
+      throw UserError(file, line, "unknown element <" + n + "> in <material>");
+    }
+  }
+  for (const char* req : {"developability_tolerance", "stretch_limit", "thickness_mm", "grain", "one_sided"})
+    if (!seen.count(req)) throw UserError(file, root->GetLineNum(), std::string("<material>: <") + req + "> is missing");
+  return m;
+}
+
+Material load_material(const std::filesystem::path& file) {
+  return parse_material_xml(read_file_bytes(file), file.string());
+}
+
+std::vector<std::filesystem::path> material_dirs() {
+  std::vector<std::filesystem::path> d;
+  if (const char* env = std::getenv("COVERIT_MATERIALS_DIR"); env && *env) d.emplace_back(env);
+#ifdef COVERIT_SOURCE_MATERIALS_DIR
+  d.emplace_back(COVERIT_SOURCE_MATERIALS_DIR);
+#endif
+  return d;
+}
+
+std::vector<std::string> material_names() {
+  std::set<std::string> names;
+  for (const auto& dir : material_dirs()) {
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator(dir, ec))
+      if (e.path().extension() == ".xml") names.insert(e.path().stem().string());
+  }
+  return {names.begin(), names.end()};
+}
+
+Material find_material(const std::string& name_or_path) {
+  if (name_or_path.ends_with(".xml")) return load_material(name_or_path);
+  for (const auto& dir : material_dirs()) {
+    const auto p = dir / (name_or_path + ".xml");
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(p, ec)) return load_material(p);
+  }
+  std::string known;
+  for (const std::string& n : material_names()) known += (known.empty() ? "" : ", ") + n;
+  throw UserError("--material", 0, "unknown material '" + name_or_path + "' (known: " + known + ")");
+}
+
+Material apply_overrides(Material m, const MaterialOverrides& o, const std::string& source) {
+  auto check = [&](double v, double lo, double hi, const char* field) {
+    if (!(v >= lo && v <= hi) || !std::isfinite(v))
+      throw UserError(source, 0, std::string(field) + ": " + std::to_string(v) + " is out of range [" +
+                                     std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  };
+  if (o.dev_tolerance) check(*o.dev_tolerance, 1e-6, 1.0, "dev_tolerance"), m.dev_tolerance = *o.dev_tolerance;
+  if (o.stretch_limit) check(*o.stretch_limit, 1.0, 2.0, "stretch_limit"), m.stretch_limit = *o.stretch_limit;
+  if (o.thickness_mm) check(*o.thickness_mm, 0.0, 50.0, "thickness_mm"), m.thickness_mm = *o.thickness_mm;
+  if (o.grain) m.grain = *o.grain;
+  if (o.one_sided) m.one_sided = *o.one_sided;
+  return m;
+}
+
+}  // namespace coverit

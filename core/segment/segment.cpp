@@ -1,0 +1,869 @@
+#include "core/segment/segment.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <string>
+
+#include "core/common/error.hpp"
+#include "core/segment/detail/region_topology.hpp"
+
+namespace coverit {
+
+std::vector<double> compute_openness(const Mesh& mesh, const FaceGraph& g, int rays, const ProgressFn& progress);
+
+namespace {
+
+constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+/// Charts with fewer faces use the plane of their mean normal as proxy: a cone fitted to
+/// a handful of normals is arbitrary (any circle passes through three points).
+constexpr std::size_t kMinConeFaces = 12;
+
+struct ChartState {
+  std::uint32_t seed = 0;
+  bool user = false;
+  bool alive = true;
+  ConeSums sums;
+  Cone cone;
+  double area = 0;
+  double fit_area = 0;
+  std::size_t count = 0;
+  std::uint32_t version = 0;
+  Vec3 seed_centroid{};
+};
+
+struct Candidate {
+  double cost;
+  std::uint32_t face;
+  std::uint32_t chart;
+  std::uint32_t version;
+  bool operator<(const Candidate& o) const { return cost > o.cost; }  // min-heap via std::*_heap
+};
+
+class Segmenter {
+public:
+  Segmenter(const SegmentContext& ctx, const SegmentConstraints& cons, const SegmentOptions& o,
+            const ProgressFn& progress)
+      : m_(*ctx.mesh), g_(ctx.graph), o_(o), progress_(progress), nf_(g_.num_faces()) {
+    label_.assign(nf_, kNone);
+    forced_.assign(nf_, 0);
+    heap_.reserve(4 * nf_ + 16);
+    dist_.assign(nf_, kInf);
+    dheap_.reserve(2 * nf_ + 16);
+    hard_ = hard_edges(m_, g_, cons.seams, o.feature_angle_deg);
+    for (char h : hard_) stats_.hard_edges += h ? 1 : 0;
+    // Visibility cost: hidden faces cost more, so they are taken last and fronts meet there.
+    if (o.visibility == VisibilityMode::Planes && !cons.planes.empty() && o.weight_visibility > 0) {
+      hidden_cost_ = plane_visibility(g_, cons.planes);
+      for (double& v : hidden_cost_) v = 1.0 - v;
+    } else if (o.visibility == VisibilityMode::AmbientOcclusion && o.weight_visibility > 0) {
+      if (ctx.openness.size() != nf_)
+        throw UserError("segment options", 0, "visibility: ambient occlusion needs a context prepared with it");
+      hidden_cost_.resize(nf_);
+      for (std::size_t f = 0; f < nf_; ++f) hidden_cost_[f] = 1.0 - ctx.openness[f];
+    }
+    smooth_factor_.assign(nf_, 1.0);
+    in_region_.assign(nf_, 0);
+    for (const SmoothingRegion& r : cons.smoothing)
+      for (std::size_t f = 0; f < nf_; ++f)
+        if (squared_norm(g_.centroid[f] - r.centre_mm) <= r.radius_mm * r.radius_mm) {
+          smooth_factor_[f] = o.smoothing_region_factor;
+          in_region_[f] = 1;
+        }
+    std::vector<Vec3> pts;
+    for (const SeedPoint& s : cons.seeds) pts.push_back(s.point_mm);
+    user_seed_faces_ = snap_to_faces(m_, pts);
+    tol_ = o.dev_tolerance;
+  }
+
+  SegmentResult run() {
+    const auto t0 = std::chrono::steady_clock::now();
+    SegmentResult r;
+    if (nf_ == 0) return r;
+    initial_seeds(r);
+    report_progress(progress_, "segment", 0.05);
+    grow(0);
+    fill_leftovers();
+    note(r, "after the first growth");
+    report_progress(progress_, "segment", 0.2);
+    // Lloyd iterations.
+    std::vector<std::uint32_t> previous;
+    for (int it = 0; it < o_.max_lloyd_iterations; ++it) {
+      previous = label_;
+      refit_all();
+      reseed_at_centres();
+      reset_to_seeds();
+      grow(0);
+      fill_leftovers();
+      std::size_t changed = 0;
+      for (std::size_t f = 0; f < nf_; ++f) changed += previous[f] != label_[f];
+      stats_.lloyd_iterations = it + 1;
+      note(r, "after a Lloyd iteration");
+      report_progress(progress_, "segment", 0.2 + 0.4 * (it + 1) / std::max(1, o_.max_lloyd_iterations));
+      if (static_cast<double>(changed) < o_.lloyd_min_change * static_cast<double>(nf_)) break;
+    }
+    refit_all();
+    build_face_lists();
+    note(r, "after growth and Lloyd");
+    if (o_.merge) merge_charts(false);
+    note(r, "after merging");
+    report_progress(progress_, "segment", 0.75);
+    smooth_boundaries();
+    absorb_small();
+    note(r, "after absorbing small charts");
+    make_disks();
+    absorb_small();
+    note(r, "after disk repair");
+    report_progress(progress_, "segment", 0.95);
+    finish(r);
+    r.stats.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    report_progress(progress_, "segment", 1.0);
+    return r;
+  }
+
+private:
+  void note(SegmentResult& r, const char* stage) const {
+    std::size_t n = 0;
+    for (std::size_t c = 0; c < charts_.size(); ++c) n += charts_[c].alive && charts_[c].count > 0;
+    r.diagnostics.push_back(std::to_string(n) + " charts " + stage);
+  }
+
+  // --- charts ---------------------------------------------------------------------------
+  std::uint32_t new_chart(std::uint32_t seed, bool user) {
+    ChartState c;
+    c.seed = seed;
+    c.user = user;
+    c.cone = plane_cone(g_.normal[seed]);
+    c.seed_centroid = g_.centroid[seed];
+    charts_.push_back(c);
+    faces_of_.emplace_back();
+    return static_cast<std::uint32_t>(charts_.size() - 1);
+  }
+
+  static Cone plane_cone(const Vec3& n) {
+    Cone c;
+    c.axis = n;
+    c.cos_angle = 1;
+    return c;
+  }
+
+  Cone fit(const ChartState& c) const {
+    if (c.count < kMinConeFaces) {
+      Cone p;
+      const double mn = norm(c.sums.s1);
+      p.axis = mn > 0 ? c.sums.s1 / mn : g_.normal[c.seed];
+      p.cos_angle = c.sums.s0 > 0 ? mn / c.sums.s0 : 1.0;
+      return p;
+    }
+    return fit_cone(c.sums, g_.normal[c.seed]);
+  }
+
+  void assign(std::uint32_t f, std::uint32_t c) {
+    label_[f] = c;
+    ChartState& ch = charts_[c];
+    ch.sums.add(g_.normal[f], g_.area[f]);
+    ch.area += g_.area[f];
+    ++ch.count;
+  }
+
+  /// True when f may join chart c: no hard edge of f borders a face of c.
+  bool compatible(std::uint32_t f, std::uint32_t c) const {
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t n = g_.neighbour[f][k];
+      if (n != kNoFace && hard_[3 * f + k] && label_[n] == c) return false;
+    }
+    return true;
+  }
+
+  double cost(std::uint32_t f, std::uint32_t c) const {
+    const ChartState& ch = charts_[c];
+    const double dev = ch.cone.error(g_.normal[f]);
+    if (dev > tol_ && f != ch.seed && !forced_[f]) return kInf;
+    if (!compatible(f, c)) return kInf;
+    const double d2 = squared_norm(g_.centroid[f] - ch.seed_centroid);
+    const double comp = std::min(4.0, std::numbers::pi * d2 / std::max(ch.area, g_.area[f]));
+    double in = 0, out = 0;
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t n = g_.neighbour[f][k];
+      if (n != kNoFace && label_[n] == c) in += g_.edge_length[f][k];
+      else out += g_.edge_length[f][k];
+    }
+    const double smooth = std::min(4.0, out / std::max(in, 1e-12));
+    double v = 0;
+    if (!hidden_cost_.empty()) v = hidden_cost_[f];
+    return o_.weight_dev * dev / tol_ + o_.weight_compactness * comp +
+           o_.weight_smoothness * smooth_factor_[f] * smooth + o_.weight_visibility * v;
+  }
+
+  void push_neighbours(std::uint32_t f, std::uint32_t c) {
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t n = g_.neighbour[f][k];
+      if (n == kNoFace || label_[n] != kNone || hard_[3 * f + k]) continue;
+      const double x = cost(n, c);
+      if (x < kInf) {
+        heap_.push_back({x, n, c, charts_[c].version});
+        std::push_heap(heap_.begin(), heap_.end());
+      }
+    }
+  }
+
+  /// Grows every chart from its assigned faces into unassigned faces (charts < first
+  /// are grown too: their frontier is pushed again).
+  void grow(std::uint32_t first) {
+    heap_.clear();
+    for (std::uint32_t f = 0; f < nf_; ++f)
+      if (label_[f] != kNone && label_[f] >= first) push_neighbours(f, label_[f]);
+    while (!heap_.empty()) {
+      std::pop_heap(heap_.begin(), heap_.end());
+      const Candidate cand = heap_.back();
+      heap_.pop_back();
+      if (label_[cand.face] != kNone) continue;
+      const double x = cost(cand.face, cand.chart);
+      if (x == kInf) continue;
+      if (x > cand.cost + 1e-9) {
+        heap_.push_back({x, cand.face, cand.chart, charts_[cand.chart].version});
+        std::push_heap(heap_.begin(), heap_.end());
+        continue;
+      }
+      assign(cand.face, cand.chart);
+      ChartState& ch = charts_[cand.chart];
+      if (ch.area > ch.fit_area * o_.refit_growth_factor) {
+        ch.cone = fit(ch);
+        ch.fit_area = ch.area;
+        ++ch.version;
+      }
+      push_neighbours(cand.face, cand.chart);
+    }
+  }
+
+  // --- seeds ----------------------------------------------------------------------------
+  void initial_seeds(SegmentResult& r) {
+    r.user_seed_faces = user_seed_faces_;
+    for (std::uint32_t f : user_seed_faces_) {
+      if (label_[f] != kNone) {
+        r.diagnostics.push_back("two user seeds snap to face " + std::to_string(f) + "; the later one is ignored");
+        continue;
+      }
+      const std::uint32_t c = new_chart(f, true);
+      assign(f, c);
+    }
+    // One seed per component without a user seed, at the far end from an arbitrary face;
+    // more on request by farthest-point sampling.
+    std::vector<char> done(nf_, 0);
+    for (std::uint32_t s = 0; s < nf_; ++s) {
+      if (done[s]) continue;
+      stack_.clear();
+      stack_.push_back(s);
+      done[s] = 1;
+      bool has_seed = false;
+      comp_.clear();
+      while (!stack_.empty()) {
+        const std::uint32_t f = stack_.back();
+        stack_.pop_back();
+        comp_.push_back(f);
+        if (label_[f] != kNone) has_seed = true;
+        for (std::uint32_t n : g_.neighbour[f])
+          if (n != kNoFace && !done[n]) done[n] = 1, stack_.push_back(n);
+      }
+      if (has_seed) continue;
+      sources_.assign(1, s);
+      const std::uint32_t far = dijkstra_farthest(sources_, [](std::uint32_t) { return true; });
+      assign(far, new_chart(far, false));
+    }
+    const int extra = o_.initial_seeds - static_cast<int>(charts_.size());
+    for (int i = 0; i < extra; ++i) {
+      sources_.clear();
+      for (std::uint32_t f = 0; f < nf_; ++f)
+        if (label_[f] != kNone) sources_.push_back(f);
+      const std::uint32_t far = dijkstra_farthest(sources_, [](std::uint32_t) { return true; });
+      if (label_[far] != kNone) break;
+      assign(far, new_chart(far, false));
+    }
+  }
+
+  /// Multi-source Dijkstra over faces with `allowed(f)` (centroid distances), not across
+  /// hard edges; returns the farthest reached face. Leaves distances in dist_.
+  template <class Allowed>
+  std::uint32_t dijkstra_farthest(const std::vector<std::uint32_t>& sources, Allowed allowed) {
+    for (std::uint32_t f : touched_) dist_[f] = kInf;
+    touched_.clear();
+    dheap_.clear();
+    for (std::uint32_t s : sources) {
+      dist_[s] = 0;
+      touched_.push_back(s);
+      dheap_.push_back({0.0, s});
+    }
+    std::make_heap(dheap_.begin(), dheap_.end(), std::greater<>());
+    std::uint32_t far = sources.empty() ? 0 : sources.front();
+    double fard = -1;
+    while (!dheap_.empty()) {
+      std::pop_heap(dheap_.begin(), dheap_.end(), std::greater<>());
+      const auto [d, f] = dheap_.back();
+      dheap_.pop_back();
+      if (d > dist_[f]) continue;
+      if (d > fard) fard = d, far = f;
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t n = g_.neighbour[f][k];
+        if (n == kNoFace || hard_[3 * f + k] || !allowed(n)) continue;
+        const double nd = d + g_.centroid_distance[f][k];
+        if (nd < dist_[n]) {
+          if (dist_[n] == kInf) touched_.push_back(n);
+          dist_[n] = nd;
+          dheap_.push_back({nd, n});
+          std::push_heap(dheap_.begin(), dheap_.end(), std::greater<>());
+        }
+      }
+    }
+    return far;
+  }
+
+  /// Faces no chart could take: a new seed in each left-over region, at the face farthest
+  /// from the charts around it; grow the new charts; repeat until none is left.
+  void fill_leftovers() {
+    for (;;) {
+      sources_.clear();
+      bool any = false;
+      for (std::uint32_t f = 0; f < nf_; ++f) {
+        if (label_[f] != kNone) continue;
+        any = true;
+        for (int k = 0; k < 3; ++k) {
+          const std::uint32_t n = g_.neighbour[f][k];
+          if (n == kNoFace || hard_[3 * f + k] || label_[n] != kNone) {
+            sources_.push_back(f);
+            break;
+          }
+        }
+      }
+      if (!any) return;
+      const auto unassigned = [this](std::uint32_t f) { return label_[f] == kNone; };
+      if (sources_.empty()) {  // cannot happen with at least one seed per component
+        for (std::uint32_t f = 0; f < nf_; ++f)
+          if (label_[f] == kNone) {
+            sources_.push_back(f);
+            break;
+          }
+      }
+      dijkstra_farthest(sources_, unassigned);
+      // Per left-over region (flood fill): a small one that touches a chart is given to
+      // the charts around it whatever its fit (noise, slivers between charts); in any other
+      // its farthest face becomes a seed.
+      const std::uint32_t first = static_cast<std::uint32_t>(charts_.size());
+      if (mark_.size() != nf_) mark_.assign(nf_, 0);
+      std::fill(mark_.begin(), mark_.end(), 0);
+      bool forced_any = false;
+      const double small = o_.leftover_area_factor * min_area();
+      for (std::uint32_t s = 0; s < nf_; ++s) {
+        if (label_[s] != kNone || mark_[s]) continue;
+        stack_.clear();
+        comp_.clear();
+        stack_.push_back(s);
+        mark_[s] = 1;
+        std::uint32_t best = s;
+        double bd = -1, area = 0;
+        bool touches = false;
+        while (!stack_.empty()) {
+          const std::uint32_t f = stack_.back();
+          stack_.pop_back();
+          comp_.push_back(f);
+          area += g_.area[f];
+          const double d = dist_[f] == kInf ? 0 : dist_[f];
+          if (d > bd) bd = d, best = f;
+          for (int k = 0; k < 3; ++k) {
+            const std::uint32_t n = g_.neighbour[f][k];
+            if (n == kNoFace || hard_[3 * f + k]) continue;
+            if (label_[n] != kNone) touches = true;
+            else if (!mark_[n]) mark_[n] = 1, stack_.push_back(n);
+          }
+        }
+        if (touches && area < small && !forced_[best]) {
+          for (std::uint32_t f : comp_) forced_[f] = 1;
+          forced_any = true;
+          continue;
+        }
+        assign(best, new_chart(best, false));
+        ++stats_.seeds_added;
+      }
+      grow(forced_any ? 0 : first);
+    }
+  }
+
+  void refit_all() {
+    for (ChartState& c : charts_) {
+      c.sums = {};
+      c.area = 0;
+      c.count = 0;
+    }
+    for (std::uint32_t f = 0; f < nf_; ++f) {
+      ChartState& c = charts_[label_[f]];
+      c.sums.add(g_.normal[f], g_.area[f]);
+      c.area += g_.area[f];
+      ++c.count;
+    }
+    for (ChartState& c : charts_) {
+      c.cone = fit(c);
+      c.fit_area = c.area;
+      ++c.version;
+    }
+  }
+
+  /// Seeds move to the face of their chart farthest from its boundary (user seeds stay).
+  void reseed_at_centres() {
+    sources_.clear();
+    for (std::uint32_t f = 0; f < nf_; ++f)
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t n = g_.neighbour[f][k];
+        if (n == kNoFace || hard_[3 * f + k] || label_[n] != label_[f]) {
+          sources_.push_back(f);
+          break;
+        }
+      }
+    if (sources_.empty()) return;
+    // Same-chart steps only: the Dijkstra's allowed() sees the label of the step's target,
+    // so compare against the label of the face it came from through a chart-local graph.
+    for (std::uint32_t f : touched_) dist_[f] = kInf;
+    touched_.clear();
+    dheap_.clear();
+    for (std::uint32_t s : sources_) {
+      dist_[s] = 0;
+      touched_.push_back(s);
+      dheap_.push_back({0.0, s});
+    }
+    std::make_heap(dheap_.begin(), dheap_.end(), std::greater<>());
+    while (!dheap_.empty()) {
+      std::pop_heap(dheap_.begin(), dheap_.end(), std::greater<>());
+      const auto [d, f] = dheap_.back();
+      dheap_.pop_back();
+      if (d > dist_[f]) continue;
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t n = g_.neighbour[f][k];
+        if (n == kNoFace || hard_[3 * f + k] || label_[n] != label_[f]) continue;
+        const double nd = d + g_.centroid_distance[f][k];
+        if (nd < dist_[n]) {
+          if (dist_[n] == kInf) touched_.push_back(n);
+          dist_[n] = nd;
+          dheap_.push_back({nd, n});
+          std::push_heap(dheap_.begin(), dheap_.end(), std::greater<>());
+        }
+      }
+    }
+    best_.assign(charts_.size(), -1.0);
+    std::vector<std::uint32_t>& pick = pick_;
+    pick.assign(charts_.size(), kNone);
+    for (std::uint32_t f = 0; f < nf_; ++f) {
+      const std::uint32_t c = label_[f];
+      const ChartState& ch = charts_[c];
+      const double d = dist_[f] == kInf ? 0 : dist_[f];
+      // Prefer central faces that fit the chart's cone well.
+      const double score = d * (1.0 - 0.5 * std::min(1.0, ch.cone.error(g_.normal[f]) / tol_));
+      if (score > best_[c]) best_[c] = score, pick[c] = f;
+    }
+    for (std::size_t c = 0; c < charts_.size(); ++c)
+      if (!charts_[c].user && pick[c] != kNone) {
+        charts_[c].seed = pick[c];
+        charts_[c].seed_centroid = g_.centroid[pick[c]];
+      }
+  }
+
+  void reset_to_seeds() {
+    std::fill(label_.begin(), label_.end(), kNone);
+    std::fill(forced_.begin(), forced_.end(), 0);
+    for (std::uint32_t c = 0; c < charts_.size(); ++c) {
+      ChartState& ch = charts_[c];
+      const Cone keep = ch.cone;
+      ch.sums = {};
+      ch.area = 0;
+      ch.count = 0;
+      assign(ch.seed, c);
+      ch.cone = keep;  // the fitted proxy guides the regrowth until the chart outgrows it
+    }
+  }
+
+  // --- after Lloyd: face lists, merging, cleaning, disks --------------------------------
+  void build_face_lists() {
+    faces_of_.assign(charts_.size(), {});
+    for (std::uint32_t f = 0; f < nf_; ++f) faces_of_[label_[f]].push_back(f);
+  }
+
+  /// Neighbour charts of c with the shared edge length; charts across a hard edge are
+  /// marked forbidden (length < 0).
+  void neighbours_of(std::uint32_t c) {
+    nbr_.clear();
+    for (std::uint32_t f : faces_of_[c])
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t n = g_.neighbour[f][k];
+        if (n == kNoFace || label_[n] == c) continue;
+        const std::uint32_t d = label_[n];
+        auto it = std::find_if(nbr_.begin(), nbr_.end(), [d](const auto& p) { return p.first == d; });
+        if (it == nbr_.end()) {
+          nbr_.push_back({d, 0.0});
+          it = nbr_.end() - 1;
+        }
+        if (hard_[3 * f + k]) it->second = -kInf;
+        else it->second += g_.edge_length[f][k];
+      }
+  }
+
+  ChartTopology union_topology(std::uint32_t a, std::uint32_t b) {
+    uni_.clear();
+    uni_.insert(uni_.end(), faces_of_[a].begin(), faces_of_[a].end());
+    uni_.insert(uni_.end(), faces_of_[b].begin(), faces_of_[b].end());
+    return topo_.compute(m_, g_, uni_, [&](std::uint32_t f) { return label_[f] == a || label_[f] == b; });
+  }
+
+  /// Moves every face of `from` into `into`.
+  void absorb(std::uint32_t from, std::uint32_t into) {
+    for (std::uint32_t f : faces_of_[from]) label_[f] = into;
+    faces_of_[into].insert(faces_of_[into].end(), faces_of_[from].begin(), faces_of_[from].end());
+    faces_of_[from].clear();
+    charts_[into].sums.add(charts_[from].sums);
+    charts_[into].area += charts_[from].area;
+    charts_[into].count += charts_[from].count;
+    charts_[into].cone = fit(charts_[into]);
+    charts_[from].alive = false;
+    charts_[from].area = 0;
+    charts_[from].count = 0;
+    charts_[from].sums = {};
+  }
+
+  /// Merge adjacent charts, smallest first. With `any_fit` false the union must keep every
+  /// face within τ of the union's cone; the union must be a disk (or as good as before).
+  void merge_charts(bool any_fit) {
+    (void)any_fit;
+    bool changed = true;
+    while (changed) {
+      changed = false;
+      order_.clear();
+      for (std::uint32_t c = 0; c < charts_.size(); ++c)
+        if (charts_[c].alive) order_.push_back(c);
+      std::sort(order_.begin(), order_.end(), [&](auto x, auto y) { return charts_[x].area < charts_[y].area; });
+      for (std::uint32_t a : order_) {
+        if (!charts_[a].alive) continue;
+        neighbours_of(a);
+        // Candidates by the fit of the union.
+        cands_.clear();
+        for (const auto& [b, len] : nbr_) {
+          if (len <= 0 || (charts_[a].user && charts_[b].user)) continue;
+          ConeSums s = charts_[a].sums;
+          s.add(charts_[b].sums);
+          cands_.push_back({fit_cone(s).mean_error, b});
+        }
+        std::sort(cands_.begin(), cands_.end());
+        const double mean_tol = o_.merge_mean_factor * tol_, max_tol = o_.merge_max_factor * tol_;
+        for (const auto& [err, b] : cands_) {
+          if (err > mean_tol) break;
+          ConeSums s = charts_[a].sums;
+          s.add(charts_[b].sums);
+          const Cone cone = fit_cone(s);
+          bool ok = true;
+          for (std::uint32_t f : faces_of_[a])
+            if (cone.error(g_.normal[f]) > max_tol) { ok = false; break; }
+          if (ok)
+            for (std::uint32_t f : faces_of_[b])
+              if (cone.error(g_.normal[f]) > max_tol) { ok = false; break; }
+          if (!ok) continue;
+          if (!union_topology(a, b).disk()) continue;
+          // The user-seeded chart keeps its id.
+          if (charts_[a].user) absorb(b, a); else absorb(a, b);
+          ++stats_.merges;
+          changed = true;
+          break;
+        }
+      }
+    }
+  }
+
+  /// Faces with at most one side on their own chart and more of their edges on another
+  /// chart that fits them within τ move there (inside smoothing regions: whenever the
+  /// other chart holds more of their edge length).
+  void smooth_boundaries() {
+    for (int pass = 0; pass < o_.boundary_smoothing_passes; ++pass) {
+      std::size_t moved = 0;
+      for (std::uint32_t f = 0; f < nf_; ++f) {
+        const std::uint32_t c = label_[f];
+        if (charts_[c].seed == f && charts_[c].user) continue;
+        if (charts_[c].count <= 1) continue;
+        double own = 0;
+        int own_n = 0;
+        std::uint32_t best = kNone;
+        double best_len = 0;
+        for (int k = 0; k < 3; ++k) {
+          const std::uint32_t n = g_.neighbour[f][k];
+          if (n == kNoFace) continue;
+          if (label_[n] == c) {
+            own += g_.edge_length[f][k];
+            ++own_n;
+            continue;
+          }
+          if (hard_[3 * f + k]) continue;
+          const std::uint32_t d = label_[n];
+          double len = 0;
+          int cnt = 0;
+          for (int j = 0; j < 3; ++j) {
+            const std::uint32_t nn = g_.neighbour[f][j];
+            if (nn != kNoFace && label_[nn] == d && !hard_[3 * f + j]) len += g_.edge_length[f][j], ++cnt;
+          }
+          const bool wins = in_region_[f] ? len > own : cnt >= 2;
+          if (wins && len > best_len) best = d, best_len = len;
+        }
+        if (best == kNone || own_n > 1) continue;
+        if (charts_[best].cone.error(g_.normal[f]) > tol_ || !compatible(f, best)) continue;
+        if (charts_[c].seed == f) continue;
+        // Move f.
+        label_[f] = best;
+        charts_[best].sums.add(g_.normal[f], g_.area[f]);
+        charts_[best].area += g_.area[f];
+        ++charts_[best].count;
+        ConeSums& s = charts_[c].sums;
+        const Vec3 n = g_.normal[f];
+        const double a = g_.area[f];
+        s.s0 -= a;
+        s.s1 -= n * a;
+        s.s2[0] -= a * n.x * n.x; s.s2[1] -= a * n.y * n.y; s.s2[2] -= a * n.z * n.z;
+        s.s2[3] -= a * n.x * n.y; s.s2[4] -= a * n.x * n.z; s.s2[5] -= a * n.y * n.z;
+        charts_[c].area -= a;
+        --charts_[c].count;
+        ++moved;
+      }
+      stats_.boundary_moves += moved;
+      if (moved == 0) break;
+    }
+    build_face_lists();
+    for (ChartState& c : charts_) c.cone = fit(c);
+  }
+
+  double min_area() const {
+    return o_.min_chart_area_mm2 >= 0 ? o_.min_chart_area_mm2 : o_.min_chart_area_fraction * g_.total_area_mm2;
+  }
+
+  /// Charts below the minimum area join the neighbour they share the longest (non-hard)
+  /// border with, if the union is a disk; user-seeded charts stay.
+  void absorb_small() {
+    const double amin = min_area();
+    bool changed = true;
+    while (changed) {
+      changed = false;
+      order_.clear();
+      for (std::uint32_t c = 0; c < charts_.size(); ++c)
+        if (charts_[c].alive && !charts_[c].user && charts_[c].area < amin) order_.push_back(c);
+      std::sort(order_.begin(), order_.end(), [&](auto x, auto y) { return charts_[x].area < charts_[y].area; });
+      for (std::uint32_t a : order_) {
+        if (!charts_[a].alive || charts_[a].area >= amin) continue;
+        neighbours_of(a);
+        std::sort(nbr_.begin(), nbr_.end(), [](const auto& x, const auto& y) { return x.second > y.second; });
+        for (const auto& [b, len] : nbr_) {
+          if (len <= 0) continue;
+          if (!union_topology(a, b).disk()) continue;
+          absorb(a, b);
+          ++stats_.small_absorbed;
+          changed = true;
+          break;
+        }
+      }
+    }
+  }
+
+  /// Splits every chart that is not a topological disk in two (geodesic Voronoi of its two
+  /// farthest faces, double sweep) until all are disks or the repair budget is spent.
+  void make_disks() {
+    for (int round = 0; round < o_.max_disk_repairs; ++round) {
+      bool any = false;
+      const std::size_t n = charts_.size();
+      for (std::uint32_t c = 0; c < n; ++c) {
+        if (!charts_[c].alive || faces_of_[c].empty()) continue;
+        const ChartTopology t =
+            topo_.compute(m_, g_, faces_of_[c], [&](std::uint32_t f) { return label_[f] == c; });
+        if (t.disk() || faces_of_[c].size() < 2) continue;
+        any = true;
+        split(c, t.connected);
+        ++stats_.disk_splits;
+      }
+      if (!any) return;
+    }
+  }
+
+  void split(std::uint32_t c, bool connected) {
+    const auto inside = [&](std::uint32_t f) { return label_[f] == c; };
+    const std::uint32_t start = charts_[c].seed;
+    sources_.assign(1, start);
+    std::uint32_t b = dijkstra_farthest(sources_, inside);
+    std::uint32_t moved_from = c;
+    if (!connected) {
+      // Faces the seed cannot reach form the new chart (grown from one of them).
+      std::uint32_t other = kNone;
+      for (std::uint32_t f : faces_of_[c])
+        if (dist_[f] == kInf) { other = f; break; }
+      if (other != kNone) b = other;
+      const std::uint32_t nc = new_chart(b, false);
+      reach_.clear();
+      for (std::uint32_t f : faces_of_[c]) if (dist_[f] == kInf) reach_.push_back(f);
+      relabel(reach_, moved_from, nc);
+      return;
+    }
+    sources_.assign(1, b);
+    const std::uint32_t a = dijkstra_farthest(sources_, inside);
+    // Two-source Voronoi: dist from a (kept in split_dist_), then from b.
+    sources_.assign(1, a);
+    dijkstra_farthest(sources_, inside);
+    split_dist_.resize(faces_of_[c].size());
+    for (std::size_t i = 0; i < faces_of_[c].size(); ++i) split_dist_[i] = dist_[faces_of_[c][i]];
+    sources_.assign(1, b);
+    dijkstra_farthest(sources_, inside);
+    reach_.clear();
+    for (std::size_t i = 0; i < faces_of_[c].size(); ++i) {
+      const std::uint32_t f = faces_of_[c][i];
+      if (dist_[f] < split_dist_[i]) reach_.push_back(f);  // nearer to b
+    }
+    // The seed stays with c.
+    bool seed_moves = std::find(reach_.begin(), reach_.end(), start) != reach_.end();
+    if (seed_moves) {
+      std::vector<std::uint32_t> rest;
+      rest.reserve(faces_of_[c].size() - reach_.size());
+      for (std::size_t i = 0; i < faces_of_[c].size(); ++i)
+        if (!(dist_[faces_of_[c][i]] < split_dist_[i])) rest.push_back(faces_of_[c][i]);
+      reach_.swap(rest);
+      b = a;
+    }
+    if (reach_.empty() || reach_.size() == faces_of_[c].size()) return;
+    const std::uint32_t nc = new_chart(reach_.front(), false);
+    if (std::find(reach_.begin(), reach_.end(), b) != reach_.end()) charts_[nc].seed = b;
+    relabel(reach_, moved_from, nc);
+  }
+
+  void relabel(const std::vector<std::uint32_t>& faces, std::uint32_t from, std::uint32_t to) {
+    for (std::uint32_t f : faces) label_[f] = to;
+    auto& src = faces_of_[from];
+    src.erase(std::remove_if(src.begin(), src.end(), [&](std::uint32_t f) { return label_[f] != from; }), src.end());
+    faces_of_[to] = faces;
+    for (std::uint32_t c : {from, to}) {
+      ChartState& ch = charts_[c];
+      ch.sums = {};
+      ch.area = 0;
+      ch.count = 0;
+      for (std::uint32_t f : faces_of_[c]) {
+        ch.sums.add(g_.normal[f], g_.area[f]);
+        ch.area += g_.area[f];
+        ++ch.count;
+      }
+      ch.cone = fit(ch);
+      ch.alive = true;
+    }
+  }
+
+  void finish(SegmentResult& r) {
+    // Ids: user-seeded charts first in seed order, then by decreasing area.
+    std::vector<std::uint32_t> order;
+    for (std::uint32_t c = 0; c < charts_.size(); ++c)
+      if (charts_[c].alive && !faces_of_[c].empty()) order.push_back(c);
+    std::stable_sort(order.begin(), order.end(), [&](auto x, auto y) {
+      if (charts_[x].user != charts_[y].user) return charts_[x].user;
+      if (charts_[x].user) return x < y;
+      return charts_[x].area > charts_[y].area;
+    });
+    std::vector<std::uint32_t> newid(charts_.size(), kNone);
+    for (std::uint32_t i = 0; i < order.size(); ++i) newid[order[i]] = i;
+    r.chart_of_face.resize(nf_);
+    for (std::uint32_t f = 0; f < nf_; ++f) r.chart_of_face[f] = newid[label_[f]];
+    double e = 0, a = 0;
+    for (std::uint32_t i = 0; i < order.size(); ++i) {
+      const std::uint32_t c = order[i];
+      const ChartState& ch = charts_[c];
+      ChartInfo info;
+      info.id = i;
+      info.faces = faces_of_[c].size();
+      info.area_mm2 = ch.area;
+      info.user_seeded = ch.user;
+      info.seed_face = ch.seed;
+      info.cone = fit_cone(ch.sums, g_.normal[ch.seed]);
+      double sum = 0;
+      for (std::uint32_t f : faces_of_[c]) {
+        const double err = info.cone.error(g_.normal[f]);
+        sum += err * g_.area[f];
+        info.dev_max = std::max(info.dev_max, err);
+        if (err > tol_) ++stats_.faces_over_tolerance;
+      }
+      info.dev_error = ch.area > 0 ? sum / ch.area : 0;
+      const ChartTopology t = topo_.compute(m_, g_, faces_of_[c], [&](std::uint32_t f) { return label_[f] == c; });
+      info.boundary_loops = t.boundary_loops;
+      info.euler_characteristic = t.euler_characteristic;
+      info.disk = t.disk();
+      if (!info.disk)
+        r.diagnostics.push_back("chart " + std::to_string(i) + " is not a disk (" + std::to_string(t.boundary_loops) +
+                                " boundary loops, Euler characteristic " + std::to_string(t.euler_characteristic) + ")");
+      e += sum;
+      a += ch.area;
+      r.charts.push_back(info);
+    }
+    r.area_weighted_dev_error = a > 0 ? e / a : 0;
+    r.stats = stats_;
+    if (stats_.faces_over_tolerance > 0)
+      r.diagnostics.push_back(std::to_string(stats_.faces_over_tolerance) +
+                              " faces exceed the developability tolerance against their chart's final cone");
+  }
+
+  const Mesh& m_;
+  const FaceGraph& g_;
+  const SegmentOptions& o_;
+  const ProgressFn& progress_;
+  const std::size_t nf_;
+  double tol_ = 0.01;
+  std::vector<std::uint32_t> label_;
+  std::vector<ChartState> charts_;
+  std::vector<std::vector<std::uint32_t>> faces_of_;
+  std::vector<Candidate> heap_;
+  std::vector<char> hard_, in_region_, mark_, forced_;
+  std::vector<double> hidden_cost_, smooth_factor_, dist_, best_, split_dist_;
+  std::vector<std::pair<double, std::uint32_t>> dheap_, cands_;
+  std::vector<std::pair<std::uint32_t, double>> nbr_;
+  std::vector<std::uint32_t> touched_, sources_, stack_, comp_, pick_, order_, uni_, reach_;
+  std::vector<std::uint32_t> user_seed_faces_;
+  detail::RegionTopology topo_;
+  SegmentStats stats_;
+};
+
+}  // namespace
+
+void validate_options(const SegmentOptions& o) {
+  auto bad = [](const std::string& field, const std::string& what) {
+    throw UserError("segment options", 0, field + ": " + what);
+  };
+  auto nonneg = [&](double v, const char* field) {
+    if (!(v >= 0) || !std::isfinite(v)) bad(field, "must be a finite number >= 0");
+  };
+  if (!(o.dev_tolerance > 0) || !std::isfinite(o.dev_tolerance)) bad("dev_tolerance", "must be > 0");
+  nonneg(o.weight_dev, "weight_dev");
+  nonneg(o.weight_compactness, "weight_compactness");
+  nonneg(o.weight_smoothness, "weight_smoothness");
+  nonneg(o.weight_visibility, "weight_visibility");
+  nonneg(o.smoothing_region_factor, "smoothing_region_factor");
+  if (!(o.feature_angle_deg >= 0 && o.feature_angle_deg <= 180)) bad("feature_angle_deg", "must be in [0, 180]");
+  if (o.initial_seeds < 0) bad("initial_seeds", "must be >= 0");
+  if (o.max_lloyd_iterations < 0) bad("max_lloyd_iterations", "must be >= 0");
+  nonneg(o.lloyd_min_change, "lloyd_min_change");
+  if (!(o.refit_growth_factor > 1)) bad("refit_growth_factor", "must be > 1");
+  if (o.boundary_smoothing_passes < 0) bad("boundary_smoothing_passes", "must be >= 0");
+  if (!std::isfinite(o.min_chart_area_mm2)) bad("min_chart_area_mm2", "must be finite");
+  nonneg(o.min_chart_area_fraction, "min_chart_area_fraction");
+  if (o.max_disk_repairs < 0) bad("max_disk_repairs", "must be >= 0");
+}
+
+SegmentContext prepare_segmentation(const Mesh& mesh, const PrepareOptions& o) {
+  SegmentContext ctx;
+  ctx.mesh = &mesh;
+  ctx.graph = build_face_graph(mesh);
+  if (o.ambient_occlusion) ctx.openness = compute_openness(mesh, ctx.graph, o.ao_rays, o.progress);
+  return ctx;
+}
+
+SegmentResult segment(const SegmentContext& ctx, const SegmentConstraints& constraints, const SegmentOptions& options,
+                      const ProgressFn& progress) {
+  validate_options(options);
+  if (!ctx.mesh) throw InternalError("segment: context without a mesh");
+  if (ctx.graph.num_faces() != ctx.mesh->num_faces()) throw InternalError("segment: context does not match its mesh");
+  Segmenter s(ctx, constraints, options, progress);
+  return s.run();
+}
+
+}  // namespace coverit

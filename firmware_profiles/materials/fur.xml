@@ -1,0 +1,10 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!-- Cover-it material preset (schema: firmware_profiles/materials/README.md) -->
+<material name="fur">
+  <description>Faux fur on a knitted backing: hides seams in its pile, which runs one way</description>
+  <developability_tolerance>0.03</developability_tolerance>
+  <stretch_limit>1.08</stretch_limit>
+  <thickness_mm>4.0</thickness_mm>
+  <grain>nap</grain>
+  <one_sided>true</one_sided>
+</material>
