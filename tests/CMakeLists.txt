@@ -22,4 +22,5 @@ function(coverit_add_test name source)
 endfunction()
 
 add_subdirectory(core/mesh)
+add_subdirectory(core/segment)
 add_subdirectory(cli)

@@ -22,6 +22,7 @@ Cone fit_cone(const ConeSums& s, const Vec3& fallback_normal) {
   M(1, 2) = M(2, 1) = s.s2[5] / s.s0 - m.y * m.z;
   // Break ties towards the plane of the mean normal: among axes fitting equally well
   // (two faces fit a plane and a cylinder along their edge alike), prefer the plane.
+  const Eigen::Matrix3d M0 = M;
   const double mn = norm(m);
   if (mn > 0) {
     const Eigen::Vector3d u(m.x / mn, m.y / mn, m.z / mn);
@@ -37,7 +38,8 @@ Cone fit_cone(const ConeSums& s, const Vec3& fallback_normal) {
   if (dot(axis, m) < 0) axis = axis * -1.0;
   c.axis = axis;
   c.cos_angle = std::clamp(dot(axis, m), -1.0, 1.0);
-  c.mean_error = std::max(0.0, static_cast<double>(es.eigenvalues()(0)));
+  const Eigen::Vector3d a(axis.x, axis.y, axis.z);
+  c.mean_error = std::max(0.0, static_cast<double>(a.dot(M0 * a)));
   return c;
 }
 

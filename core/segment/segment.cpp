@@ -112,11 +112,14 @@ public:
     note(r, "after merging");
     report_progress(progress_, "segment", 0.75);
     smooth_boundaries();
+    relocate_visible_seams();
     absorb_small();
     note(r, "after absorbing small charts");
     make_disks();
-    absorb_small();
     note(r, "after disk repair");
+    if (o_.merge) merge_charts(false);
+    absorb_small();
+    note(r, "after merging the repaired charts");
     report_progress(progress_, "segment", 0.95);
     finish(r);
     r.stats.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -193,7 +196,7 @@ private:
     }
     const double smooth = std::min(4.0, out / std::max(in, 1e-12));
     double v = 0;
-    if (!hidden_cost_.empty()) v = hidden_cost_[f];
+    if (!hidden_cost_.empty() && o_.visibility_in_growth) v = hidden_cost_[f];
     return o_.weight_dev * dev / tol_ + o_.weight_compactness * comp +
            o_.weight_smoothness * smooth_factor_[f] * smooth + o_.weight_visibility * v;
   }
@@ -632,6 +635,77 @@ private:
     }
     build_face_lists();
     for (ChartState& c : charts_) c.cone = fit(c);
+  }
+
+  /// True when chart c stays connected without f: f's neighbours in c are joined through
+  /// the faces of c around their shared vertex (walked over the face graph).
+  bool removable(std::uint32_t f, std::uint32_t c) const {
+    int same = 0, ks[3];
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t n = g_.neighbour[f][k];
+      if (n != kNoFace && label_[n] == c) ks[same++] = k;
+    }
+    if (same == 1) return true;
+    if (same != 2) return false;
+    // Edges ks[0] and ks[1] of f share one vertex v; walk from the first neighbour around v.
+    const Triangle& t = m_.faces[f];
+    const VertexIndex v = (ks[0] + 1) % 3 == ks[1] ? t[ks[1]] : t[ks[0]];
+    const std::uint32_t target = g_.neighbour[f][ks[1]];
+    std::uint32_t prev = f, cur = g_.neighbour[f][ks[0]];
+    for (int steps = 0; steps < 64; ++steps) {
+      if (cur == target) return true;
+      if (cur == kNoFace || label_[cur] != c) return false;
+      const Triangle& ct = m_.faces[cur];
+      std::uint32_t next = kNoFace;
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t n = g_.neighbour[cur][k];
+        if ((ct[k] == v || ct[(k + 1) % 3] == v) && n != prev) next = n;
+      }
+      prev = cur;
+      cur = next;
+    }
+    return false;
+  }
+
+  /// With visibility on: boundary faces move to a neighbouring chart (within τ, keeping
+  /// both connected) when that lowers Σ seam length × (ε + seam visibility), so seams
+  /// leave visible faces and straighten.
+  void relocate_visible_seams() {
+    if (hidden_cost_.empty()) return;
+    const double eps = 0.05;
+    auto w = [&](std::uint32_t a, std::uint32_t b) { return eps + 1.0 - 0.5 * (hidden_cost_[a] + hidden_cost_[b]); };
+    for (int pass = 0; pass < 4 * o_.boundary_smoothing_passes + 4; ++pass) {
+      std::size_t moved = 0;
+      for (std::uint32_t f = 0; f < nf_; ++f) {
+        const std::uint32_t c = label_[f];
+        if (charts_[c].seed == f || charts_[c].count <= 1) continue;
+        for (int k = 0; k < 3; ++k) {
+          const std::uint32_t n = g_.neighbour[f][k];
+          if (n == kNoFace || hard_[3 * f + k] || label_[n] == c) continue;
+          const std::uint32_t d = label_[n];
+          double delta = 0;
+          for (int j = 0; j < 3; ++j) {
+            const std::uint32_t nn = g_.neighbour[f][j];
+            if (nn == kNoFace) continue;
+            const double cost = g_.edge_length[f][j] * w(f, nn);
+            delta += (label_[nn] != d ? cost : 0.0) - (label_[nn] != c ? cost : 0.0);
+          }
+          if (delta >= -1e-12) continue;
+          if (charts_[d].cone.error(g_.normal[f]) > tol_ || !compatible(f, d) || !removable(f, c)) continue;
+          label_[f] = d;
+          charts_[d].area += g_.area[f];
+          ++charts_[d].count;
+          charts_[c].area -= g_.area[f];
+          --charts_[c].count;
+          ++moved;
+          break;
+        }
+      }
+      stats_.boundary_moves += moved;
+      if (moved == 0) break;
+    }
+    refit_all();
+    build_face_lists();
   }
 
   double min_area() const {

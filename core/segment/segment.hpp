@@ -78,6 +78,9 @@ struct SegmentOptions {
   /// meet there), unitless; only with visibility != Off.
   double weight_visibility = 1.0;
   VisibilityMode visibility = VisibilityMode::Planes;
+  /// Order the growth by visibility too (δ term: hidden faces last). Off: only the
+  /// boundary pass (seam length × visibility) moves seams.
+  bool visibility_in_growth = true;
   /// Inside smoothing regions χ is multiplied by this, unitless.
   double smoothing_region_factor = 10.0;
   /// Edges whose dihedral angle exceeds this are hard seams, degrees; 0 = off.
@@ -96,7 +99,7 @@ struct SegmentOptions {
   /// A union may merge when its area-weighted mean F_dev ≤ this × τ, unitless.
   double merge_mean_factor = 1.0;
   /// ... and no face of it has F_dev > this × τ, unitless.
-  double merge_max_factor = 1.0;
+  double merge_max_factor = 10.0;
   /// Passes of boundary cleaning (faces mostly surrounded by another chart move there).
   int boundary_smoothing_passes = 3;
   /// Charts smaller than this are absorbed by a neighbour unless user-seeded, mm²;

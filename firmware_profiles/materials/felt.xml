@@ -2,7 +2,7 @@
 <!-- Cover-it material preset (schema: firmware_profiles/materials/README.md) -->
 <material name="felt">
   <description>Wool or acrylic felt, 1 to 3 mm: forgives some stretch in every direction</description>
-  <developability_tolerance>0.02</developability_tolerance>
+  <developability_tolerance>0.03</developability_tolerance>
   <stretch_limit>1.05</stretch_limit>
   <thickness_mm>1.5</thickness_mm>
   <grain>none</grain>

@@ -1,0 +1,144 @@
+// Material presets and the project file: strict parsing, round trips.
+#include <gtest/gtest.h>
+
+#include "core/common/error.hpp"
+#include "core/mesh/mesh_io.hpp"
+#include "core/project/project.hpp"
+#include "tests/support/test_support.hpp"
+
+namespace coverit {
+namespace {
+
+TEST(Material, EveryShippedPresetLoads) {
+  const std::vector<std::string> names = material_names();
+  for (const char* want : {"paper", "vinyl", "felt", "fabric", "leather", "fur"})
+    EXPECT_NE(std::find(names.begin(), names.end(), want), names.end()) << want;
+  for (const std::string& n : names) {
+    const Material m = find_material(n);
+    EXPECT_EQ(m.name, n);
+    EXPECT_GT(m.dev_tolerance, 0);
+    EXPECT_GE(m.stretch_limit, 1.0);
+  }
+}
+
+TEST(Material, UnknownElementIsAnErrorWithFileAndLine) {
+  const std::string xml =
+      "<material name=\"x\">\n"
+      "  <developability_tolerance>0.01</developability_tolerance>\n"
+      "  <stretchiness>2</stretchiness>\n"
+      "</material>\n";
+  try {
+    parse_material_xml(xml, "x.xml");
+    FAIL() << "no error";
+  } catch (const UserError& e) {
+    EXPECT_EQ(e.file(), "x.xml");
+    EXPECT_EQ(e.line(), 3u);
+    EXPECT_NE(std::string(e.what()).find("stretchiness"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Material, BadValuesAndMissingFieldsAreErrors) {
+  const std::string head = "<material name=\"x\">\n";
+  const std::string ok_rest =
+      "<stretch_limit>1.02</stretch_limit><thickness_mm>1</thickness_mm><grain>none</grain>"
+      "<one_sided>false</one_sided></material>";
+  EXPECT_NO_THROW(parse_material_xml(head + "<developability_tolerance>0.01</developability_tolerance>" + ok_rest, "a"));
+  EXPECT_THROW(parse_material_xml(head + "<developability_tolerance>abc</developability_tolerance>" + ok_rest, "a"),
+               UserError);
+  EXPECT_THROW(parse_material_xml(head + ok_rest, "a"), UserError);  // tolerance missing
+  EXPECT_THROW(parse_material_xml(head + "<developability_tolerance>0.01</developability_tolerance>"
+                                  "<stretch_limit>1.02</stretch_limit><thickness_mm>1</thickness_mm>"
+                                  "<grain>diagonal</grain><one_sided>false</one_sided></material>", "a"),
+               UserError);
+  EXPECT_THROW(parse_material_xml("<materials/>", "a"), UserError);
+  EXPECT_THROW(find_material("unobtainium"), UserError);
+}
+
+TEST(Material, OverridesApplyAndAreChecked) {
+  Material m = find_material("felt");
+  MaterialOverrides o;
+  o.dev_tolerance = 0.005;
+  o.grain = Grain::Nap;
+  m = apply_overrides(m, o, "--material");
+  EXPECT_DOUBLE_EQ(m.dev_tolerance, 0.005);
+  EXPECT_EQ(m.grain, Grain::Nap);
+  o.stretch_limit = 0.5;
+  EXPECT_THROW(apply_overrides(m, o, "--material"), UserError);
+}
+
+TEST(Project, SaveLoadKeepsSeedsSeamsAndEverything) {
+  Project p;
+  p.mesh_file = "bunny.obj";
+  p.size_mm = 100;
+  p.material = "leather";
+  p.material_overrides.dev_tolerance = 0.003;
+  p.constraints.seeds = {{{1, 2, 3}}, {{-4.5, 0.125, 7}}};
+  p.constraints.seams = {SeamPolyline{{{0, 0, 0}, {1, 1, 1}, {2, 0, 1}}}};
+  p.constraints.smoothing = {{{3, 3, 3}, 5}};
+  p.constraints.planes = {{{0, 0, -1}}};
+  p.segment.weight_visibility = 2.5;
+  p.segment.feature_angle_deg = 70;
+  const std::filesystem::path file = test::temp_dir() / "project.json";
+  save_project(p, file);
+  const Project q = load_project(file);
+  EXPECT_EQ(q.mesh_file, p.mesh_file);
+  EXPECT_EQ(q.size_mm, p.size_mm);
+  EXPECT_EQ(q.material, "leather");
+  EXPECT_EQ(q.material_overrides.dev_tolerance, 0.003);
+  ASSERT_EQ(q.constraints.seeds.size(), 2u);
+  EXPECT_EQ(q.constraints.seeds[1].point_mm, (Vec3{-4.5, 0.125, 7}));
+  ASSERT_EQ(q.constraints.seams.size(), 1u);
+  EXPECT_EQ(q.constraints.seams[0].points_mm.size(), 3u);
+  EXPECT_EQ(q.constraints.seams[0].points_mm[2], (Vec3{2, 0, 1}));
+  ASSERT_EQ(q.constraints.smoothing.size(), 1u);
+  EXPECT_EQ(q.constraints.smoothing[0].radius_mm, 5);
+  ASSERT_EQ(q.constraints.planes.size(), 1u);
+  EXPECT_EQ(q.segment.weight_visibility, 2.5);
+  EXPECT_EQ(q.segment.feature_angle_deg, 70);
+  EXPECT_EQ(project_to_json(q), project_to_json(p));
+}
+
+TEST(Project, BadFilesNameFileAndField) {
+  auto expect_error = [](const std::string& json, const std::string& field) {
+    try {
+      project_from_json(json, "p.json");
+      FAIL() << "no error for " << json;
+    } catch (const UserError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("p.json"), std::string::npos) << what;
+      EXPECT_NE(what.find(field), std::string::npos) << what;
+    }
+  };
+  expect_error(R"({"mesh":{"file":"a.obj"},"segment":{"seeds":[[1,2]]}})", "segment.seeds[0]");
+  expect_error(R"({"mesh":{"file":"a.obj"},"segment":{"weights":{"dev":"x"}}})", "segment.weights.dev");
+  expect_error(R"({"mesh":{"file":"a.obj"},"segment":{"colour":1}})", "segment.colour");
+  expect_error(R"({"mesh":{"file":"a.obj"},"segment":{"seams":[[[0,0,0]]]}})", "segment.seams[0]");
+  expect_error(R"({"segment":{}})", "mesh");
+  expect_error(R"({"mesh":{"file":"a.obj"},"segment":{"options":{"refit_growth_factor":0.5}}})",
+               "refit_growth_factor");
+  expect_error("{\n\"mesh\": [\n", "malformed");
+}
+
+TEST(SegmentCli, WritesChartsReportAndPreview) {
+  const std::filesystem::path out = test::temp_dir();
+  const test::RunResult r = test::run_bin(
+      "coverit", "segment " + test::mesh_path("bunny.obj").string() + " --size-mm 100 --material felt --out " +
+                     out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string report = read_file_bytes(out / "report.json");
+  EXPECT_NE(report.find("\"boundary_loops\""), std::string::npos);
+  EXPECT_NE(report.find("\"area_mm2\""), std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(out / "segments.ply"));
+  EXPECT_TRUE(std::filesystem::exists(out / "face_charts.txt"));
+  // Re-run from the written project file.
+  const test::RunResult r2 = test::run_bin("coverit", "segment " + (out / "project.json").string() + " --out " +
+                                                          (out / "again").string());
+  ASSERT_EQ(r2.exit_code, 0) << r2.err;
+  EXPECT_EQ(read_file_bytes(out / "again" / "face_charts.txt"), read_file_bytes(out / "face_charts.txt"));
+  const test::RunResult bad = test::run_bin("coverit", "segment " + test::mesh_path("bunny.obj").string() +
+                                                           " --material unobtainium --out " + out.string());
+  EXPECT_EQ(bad.exit_code, 1);
+}
+
+}  // namespace
+}  // namespace coverit
