@@ -7,6 +7,7 @@
 // re-segment the bunny after moving one seed.
 //
 // Usage: bench_segment [--quick] [--tol T] [--mesh NAME] [DATA_DIR]
+// Tuning aids (environment): MMEAN, MMAX (merge factors), LLOYD, WCOMP, WSMOOTH.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
