@@ -22,6 +22,7 @@ function(coverit_add_test name source)
 endfunction()
 
 add_subdirectory(core/mesh)
+add_subdirectory(core/segment)
 add_subdirectory(cli)
 add_subdirectory(devices)
 add_subdirectory(core/print)

@@ -12,6 +12,7 @@ void register_devices(CLI::App& app, GlobalOptions& g);
 void register_cut(CLI::App& app, GlobalOptions& g);
 void register_offset(CLI::App& app, GlobalOptions& g);
 void register_simplify(CLI::App& app, GlobalOptions& g);
+void register_segment(CLI::App& app, GlobalOptions& g);
 
 /// Adds every subcommand, in the order --help lists them.
 inline void register_commands(CLI::App& app, GlobalOptions& g) {
@@ -21,6 +22,7 @@ inline void register_commands(CLI::App& app, GlobalOptions& g) {
   register_cut(app, g);
   register_offset(app, g);
   register_simplify(app, g);
+  register_segment(app, g);
 }
 
 }  // namespace coverit::cli
