@@ -9,3 +9,5 @@ coverit_configure_target(coverit_core)
 
 add_subdirectory(common)
 add_subdirectory(mesh)
+add_subdirectory(flatten)
+add_subdirectory(export)

@@ -4,7 +4,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-add_library(coverit_test_support STATIC support/test_support.cpp support/broken_corpus.cpp)
+add_library(coverit_test_support STATIC support/test_support.cpp support/broken_corpus.cpp support/standin_charts.cpp)
 target_link_libraries(coverit_test_support PUBLIC coverit_core GTest::gtest)
 target_include_directories(coverit_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(coverit_test_support PRIVATE
@@ -23,3 +23,5 @@ endfunction()
 
 add_subdirectory(core/mesh)
 add_subdirectory(cli)
+add_subdirectory(core/flatten)
+add_subdirectory(core/export)

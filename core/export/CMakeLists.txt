@@ -1,0 +1,9 @@
+# core/export: SVG, DXF (R12), PDF (cairo, tiled 1:1) writers and the pre-nesting grid layout.
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET GLOBAL cairo)
+target_sources(coverit_core PRIVATE
+  svg.cpp
+  dxf.cpp
+  pdf.cpp
+  patch_layout.cpp
+)
+target_link_libraries(coverit_core PRIVATE PkgConfig::CAIRO)

@@ -1,0 +1,112 @@
+#pragma once
+// Flattening: each chart of a mesh becomes a true-scale 2D patch (mm) whose seams meet.
+//
+// Per chart: LSCM (CGAL) as a start, our own ARAP (arap.hpp) towards isometry, then a
+// uniform scale so the 2D area equals the 3D area. A chart that is not a disk, has a
+// flipped triangle, a self-overlapping boundary, or more stretch than the material
+// allows is split in two through its worst region and both halves are flattened again,
+// until every patch is valid; each split is reported with the hard seam it proposes, so
+// segmentation can re-run with it. Then the two sides of every seam are brought to the
+// same 2D length (boundary edge lengths constrained to the mean of both sides).
+#include <array>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/common/progress.hpp"
+#include "core/common/vec2.hpp"
+#include "core/flatten/charts.hpp"
+#include "core/flatten/distortion.hpp"
+
+namespace coverit {
+
+/// How much a material may stretch to cover a curved surface (Sander stretch of the
+/// 2D→3D map, unitless; 1 = none).
+struct MaterialLimits {
+  std::string name = "felt";
+  double max_l2_stretch = 1.02;    ///< area-weighted mean over a patch
+  double max_linf_stretch = 1.25;  ///< anywhere on a patch
+};
+
+/// Presets: "felt", "fur", "leather", "paper". Throws UserError for other names.
+MaterialLimits material_limits(std::string_view name);
+
+struct FlattenOptions {
+  MaterialLimits material{};         ///< stretch limits; a patch above them is split
+  int arap_iterations = 100;         ///< local/global ARAP iterations per chart (first pass)
+  double arap_tolerance = 1e-9;      ///< relative energy decrease that stops ARAP early
+  double boundary_weight = 4.0;      ///< weight of boundary edge-length terms in ARAP, unitless
+  double max_seam_mismatch = 0.005;  ///< relative length difference of a seam's two sides allowed
+  int seam_rounds = 20;              ///< rounds of seam-length matching at most
+  int seam_iterations = 15;          ///< ARAP iterations per seam round
+  double area_tolerance = 0.005;     ///< |2D area / 3D area − 1| allowed (after scaling it is ~0)
+  std::size_t max_splits = 5000;     ///< safety cap on chart splits
+  /// 3D direction of the material's grain (nap of fur, run of felt): each patch is
+  /// rotated so it points +y in 2D. Zero: no grain, patches keep their principal axis on y.
+  Vec3 grain_direction{0, 0, 1};
+  ProgressFn progress;               ///< stage "flatten"
+};
+
+/// Why a chart was split, and the hard seam proposed to segmentation.
+struct ChartSplit {
+  int source_chart = -1;        ///< the input chart id the split face set came from
+  std::size_t faces = 0;        ///< faces of the split set
+  std::string reason;           ///< e.g. "L∞ stretch 1.31 > 1.25", "not a disk: 2 boundary loops (annulus)"
+  std::uint32_t worst_face = 0; ///< mesh face the cut was drawn through
+  /// Mesh edges (vertex pairs) of the cut between the two halves.
+  std::vector<std::array<VertexIndex, 2>> proposed_seam;
+};
+
+struct Patch {
+  int id = 0;                              ///< index in FlattenResult::patches
+  int source_chart = -1;                   ///< input chart id
+  std::vector<std::uint32_t> faces;        ///< mesh faces
+  std::vector<VertexIndex> vertices;       ///< mesh vertex of each local vertex
+  std::vector<Triangle> triangles;         ///< local vertex indices (mesh orientation)
+  std::vector<Vec2> uv;                    ///< mm, per local vertex; min corner at (0,0)
+  /// The outline: local vertices, counter-clockwise in 2D. Edge i runs boundary[i] →
+  /// boundary[i+1 mod n].
+  std::vector<VertexIndex> boundary;
+  std::vector<int> boundary_neighbor;      ///< per edge: patch on the other side, −1 = mesh border
+  std::vector<int> boundary_seam;          ///< per edge: seam id, −1 = none
+  std::vector<TriangleDistortion> triangle_distortion;  ///< per triangle
+  ChartDistortion distortion;
+  bool self_overlap = false;               ///< boundary polygon not simple (exact test)
+  std::size_t boundary_loops = 1;
+  Vec2 grain{0, 1};                        ///< unit 2D direction of the grain ({0,0}: none)
+  bool valid = true;                       ///< no flip, no overlap, within the material limits
+  std::string problem;                     ///< why not valid ("" when valid)
+};
+
+/// The two sides of a seam between patches a < b.
+struct Seam {
+  int id = 0;
+  int patch_a = -1, patch_b = -1;
+  /// Mesh edges along the seam, in patch a's boundary order.
+  std::vector<std::array<VertexIndex, 2>> edges;
+  /// The seam's boundary edges in each patch (indices into Patch::boundary edges), both
+  /// listed in the seam's direction: edges_a[k] and edges_b[k] are the same mesh edge.
+  /// Walking the seam means walking a forwards and b backwards.
+  std::vector<std::size_t> edges_a, edges_b;
+  double length_3d = 0, length_a = 0, length_b = 0;  ///< mm
+  double mismatch = 0;  ///< |length_a − length_b| / mean
+};
+
+struct FlattenResult {
+  std::vector<Patch> patches;
+  std::vector<Seam> seams;
+  std::vector<ChartSplit> splits;
+  std::vector<int> face_patch;             ///< patch of each mesh face
+  double max_length_mismatch = 0;          ///< over all seams, relative
+  std::size_t flipped_triangles = 0;       ///< over all patches
+  std::size_t self_overlapping = 0;        ///< patches whose outline is not simple
+  std::size_t invalid_patches = 0;         ///< patches left invalid (could not split further)
+  int seam_rounds = 0;                     ///< seam-matching rounds done
+  std::vector<std::string> warnings;
+};
+
+/// Flattens every chart. Throws UserError on bad charts (size mismatch, negative id).
+FlattenResult flatten(const Charts& charts, const FlattenOptions& options = {});
+
+}  // namespace coverit

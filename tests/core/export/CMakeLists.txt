@@ -1,0 +1,1 @@
+coverit_add_test(test_core_export_writers writers_test.cpp)

@@ -1,0 +1,2 @@
+coverit_add_test(test_core_flatten_distortion distortion_test.cpp)
+coverit_add_test(test_core_flatten_flatten flatten_test.cpp)
