@@ -14,3 +14,4 @@ coverit_add_bench(bench_broken_corpus broken_corpus.cpp ${PROJECT_SOURCE_DIR}/te
 coverit_add_bench(bench_stream stream.cpp LIBS coverit_simulators)
 coverit_add_bench(bench_print print.cpp LIBS coverit_core)
 add_subdirectory(segment)
+coverit_add_bench(bench_flatten flatten.cpp ${PROJECT_SOURCE_DIR}/tests/support/standin_charts.cpp LIBS coverit_core)

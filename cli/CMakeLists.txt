@@ -8,6 +8,7 @@ add_executable(coverit
   commands/offset.cpp
   commands/simplify.cpp
   commands/segment.cpp
+  commands/flatten.cpp
 )
 target_link_libraries(coverit PRIVATE coverit_core CLI11::CLI11 nlohmann_json::nlohmann_json)
 coverit_configure_target(coverit)
