@@ -3,6 +3,7 @@ add_executable(coverit
   cli_common.cpp
   commands/info.cpp
   commands/convert.cpp
+  commands/cover.cpp
   commands/devices.cpp
   commands/cut.cpp
   commands/offset.cpp

@@ -8,6 +8,7 @@ namespace coverit::cli {
 
 void register_info(CLI::App& app, GlobalOptions& g);
 void register_convert(CLI::App& app, GlobalOptions& g);
+void register_cover(CLI::App& app, GlobalOptions& g);
 void register_devices(CLI::App& app, GlobalOptions& g);
 void register_cut(CLI::App& app, GlobalOptions& g);
 void register_offset(CLI::App& app, GlobalOptions& g);
@@ -19,6 +20,7 @@ void register_flatten(CLI::App& app, GlobalOptions& g);
 inline void register_commands(CLI::App& app, GlobalOptions& g) {
   register_info(app, g);
   register_convert(app, g);
+  register_cover(app, g);
   register_devices(app, g);
   register_cut(app, g);
   register_offset(app, g);

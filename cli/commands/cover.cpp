@@ -1,0 +1,185 @@
+// coverit cover MESH|project.json --material NAME --out DIR: the whole job for one
+// material — charts, flattened patches on the roll (SVG, PDF, DXF), the print offset
+// inward by the material thickness (3MF, STL), project.json and report.json.
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "cli/commands/commands.hpp"
+#include "core/common/error.hpp"
+#include "core/export/drawing.hpp"
+#include "core/project/pipeline.hpp"
+#include "core/segment/preview.hpp"
+
+namespace coverit::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CoverArgs {
+  std::string input;
+  std::string out;
+  std::string material;
+  double allowance_mm = 0;
+  double sheet_width_mm = 500;
+  double glue_mm = 0;
+  double voxel_mm = 0;
+  bool no_print = false;
+  std::string page = "a4";
+  bool json = false;
+  MeshInputOptions mesh;
+};
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+nlohmann::json report_json(const CoverResult& r, const LoadResult& loaded, const std::string& file,
+                           const CoverArgs& a, double total_ms) {
+  using nlohmann::json;
+  const Mesh& mesh = loaded.mesh;
+  const Vec3 size = bounding_box(mesh).size();
+  json j;
+  j["input"] = {{"file", file},
+                {"faces", mesh.num_faces()},
+                {"vertices", mesh.num_vertices()},
+                {"size_mm", {size.x, size.y, size.z}}};
+  j["material"] = {{"name", r.material.name},
+                   {"dev_tolerance", r.material.dev_tolerance},
+                   {"stretch_limit", r.material.stretch_limit},
+                   {"thickness_mm", r.material.thickness_mm},
+                   {"grain", to_string(r.material.grain)},
+                   {"one_sided", r.material.one_sided}};
+  j["segmentation"] = {{"charts", r.segmentation.charts.size()},
+                       {"area_weighted_dev_error", r.segmentation.area_weighted_dev_error}};
+  json charts = json::array();
+  for (const Patch& p : r.flattening.patches)
+    charts.push_back({{"id", p.id},
+                      {"source_chart", p.source_chart},
+                      {"faces", p.faces.size()},
+                      {"area_mm2", p.distortion.area_3d},
+                      {"flat_area_mm2", p.distortion.area_2d},
+                      {"l2_stretch", p.distortion.l2_stretch},
+                      {"linf_stretch", p.distortion.linf_stretch},
+                      {"flipped_triangles", p.distortion.flipped},
+                      {"self_overlap", p.self_overlap},
+                      {"boundary_loops", p.boundary_loops}});
+  j["charts"] = charts;
+  j["seams"] = {{"count", r.flattening.seams.size()}, {"max_length_mismatch", r.flattening.max_length_mismatch}};
+  j["layout"] = {{"sheets",
+                  json::array({{{"width_mm", r.layout.drawing.width_mm},
+                                {"length_mm", r.layout.drawing.height_mm},
+                                {"utilization", r.layout_utilization}}})},
+                 {"overlaps", 0},
+                 {"method", "shelf"},
+                 {"allowance_mm", a.allowance_mm}};
+  if (r.print) {
+    const OffsetResult& p = *r.print;
+    j["print"] = {{"faces", p.mesh.num_faces()},
+                  {"closed", p.report.closed},
+                  {"manifold", p.report.manifold},
+                  {"self_intersections", p.report.self_intersections.value_or(0)},
+                  {"groove_width_mm", nullptr},
+                  {"groove_depth_mm", nullptr},
+                  {"offset_mm", p.thickness_mm},
+                  {"offset_deviation_max_mm", p.deviation.max_abs_mm},
+                  {"offset_deviation_p99_mm", p.deviation.p99_abs_mm},
+                  {"thin_regions", p.thin_regions.size()}};
+  } else {
+    j["print"] = nullptr;
+  }
+  j["diagnostics"] = r.diagnostics;
+  j["timings_ms"] = {{"load", loaded.read_ms},
+                     {"segment", r.timings.segment_ms},
+                     {"flatten", r.timings.flatten_ms},
+                     {"nest", r.timings.layout_ms},
+                     {"print", r.timings.print_ms},
+                     {"guide", 0},
+                     {"total", total_ms}};
+  return j;
+}
+
+void run_cover_command(const CoverArgs& a, const GlobalOptions& g) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Project project;
+  fs::path mesh_path;
+  MeshInputOptions mesh_opts = a.mesh;
+  if (a.input.ends_with(".json")) {
+    project = load_project(a.input);
+    mesh_path = resolve_mesh_path(project, a.input);
+    if (!mesh_opts.size_mm) mesh_opts.size_mm = project.size_mm;
+    if (mesh_opts.unit.empty()) mesh_opts.unit = project.unit;
+  } else {
+    mesh_path = a.input;
+    project.mesh_file = fs::absolute(mesh_path).string();
+    project.size_mm = mesh_opts.size_mm;
+    project.unit = mesh_opts.unit;
+  }
+  if (!a.material.empty()) project.material = a.material;
+  const PdfOptions pdf = pdf_page(a.page);  // checks --page before the long stages
+
+  const LoadResult loaded = load_for_cli(mesh_path.string(), mesh_opts, g);
+  CoverOptions co;
+  co.allowance_mm = a.allowance_mm;
+  co.sheet_width_mm = a.sheet_width_mm;
+  co.glue_mm = a.glue_mm;
+  co.offset_voxel_mm = a.voxel_mm;
+  co.make_print = !a.no_print;
+  if (g.verbose)
+    co.progress = [](std::string_view stage, double f) {
+      if (f == 0) std::cerr << "cover: " << stage << "\n";
+      return true;
+    };
+  const CoverResult r = run_cover(loaded.mesh, project, co);
+
+  const fs::path out(a.out);
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) throw UserError(a.out, 0, "cannot create the folder: " + ec.message());
+  save_project(project, out / "project.json");
+  write_file_atomically(out / "face_charts.txt", write_face_charts(r.segmentation.chart_of_face));
+  write_file_atomically(out / "segments.ply", write_chart_preview_ply(loaded.mesh, r.segmentation.chart_of_face));
+  write_file_atomically(out / "layout.svg", write_svg(r.layout.drawing));
+  write_file_atomically(out / "layout.dxf", write_dxf(r.layout.drawing));
+  write_file_atomically(out / "layout.pdf", write_pdf(r.layout.drawing, pdf));
+  if (r.print) {
+    save_mesh(r.print->mesh, out / "print.3mf");
+    save_mesh(r.print->mesh, out / "print.stl");
+  }
+  const nlohmann::json report = report_json(r, loaded, mesh_path.string(), a, ms_since(t0));
+  write_file_atomically(out / "report.json", report.dump(2) + "\n");
+  for (const std::string& d : r.diagnostics) std::cerr << "cover: " << d << "\n";
+  if (a.json) {
+    std::cout << report.dump(2) << "\n";
+  } else {
+    std::cout << "wrote " << out.string() << ": " << r.flattening.patches.size() << " patches from "
+              << r.segmentation.charts.size() << " charts, worst seam mismatch "
+              << r.flattening.max_length_mismatch * 100 << " %, roll " << r.layout.drawing.width_mm << " x "
+              << r.layout.drawing.height_mm << " mm (" << r.layout_utilization * 100 << " % used)"
+              << (r.print ? ", print offset " + std::to_string(r.print->thickness_mm) + " mm" : std::string(", no print"))
+              << "\n";
+  }
+}
+
+}  // namespace
+
+void register_cover(CLI::App& app, GlobalOptions& g) {
+  auto args = std::make_shared<CoverArgs>();
+  CLI::App* sub = app.add_subcommand("cover", "The whole job: patches, layout, print and report for one material");
+  sub->add_option("INPUT", args->input, "Mesh file or project.json")->required();
+  sub->add_option("--out", args->out, "Output folder")->required();
+  sub->add_option("--material", args->material, "Material preset name or .xml file (default: the project's, felt)");
+  sub->add_option("--allowance-mm", args->allowance_mm, "Seam allowance around each patch, mm")->capture_default_str();
+  sub->add_option("--sheet-width-mm", args->sheet_width_mm, "Roll width, mm")->capture_default_str();
+  sub->add_option("--glue-mm", args->glue_mm, "Glue thickness added to the material's for the print offset, mm")
+      ->capture_default_str();
+  sub->add_option("--voxel-mm", args->voxel_mm, "Offset grid spacing, mm (0 = automatic)")->capture_default_str();
+  sub->add_flag("--no-print", args->no_print, "Skip the print (inward offset)");
+  sub->add_option("--page", args->page, "PDF page: a4 or letter")->capture_default_str();
+  sub->add_flag("--json", args->json, "Print report.json to stdout");
+  args->mesh.add_to(*sub);
+  sub->callback([args, &g] { run_cover_command(*args, g); });
+}
+
+}  // namespace coverit::cli

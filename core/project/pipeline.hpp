@@ -1,0 +1,54 @@
+#pragma once
+// The whole job for one material: mesh + project → charts → patches → layout → print.
+// Each stage is the free function of its folder; this runs them in order with the
+// material's parameters, and keeps every intermediate result so callers (the CLI's
+// `cover`, later the daemon) can write what they need.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/common/progress.hpp"
+#include "core/export/patch_layout.hpp"
+#include "core/flatten/flatten.hpp"
+#include "core/flatten/outline.hpp"
+#include "core/material/material.hpp"
+#include "core/mesh/mesh.hpp"
+#include "core/print/offset.hpp"
+#include "core/project/project.hpp"
+#include "core/segment/segment.hpp"
+
+namespace coverit {
+
+struct CoverOptions {
+  bool make_print = true;         ///< compute the inward offset (the print); off: patches only
+  double glue_mm = 0.0;           ///< added to the material thickness for the offset, mm, ≥ 0
+  double offset_voxel_mm = 0;     ///< offset grid spacing, mm; 0 = automatic
+  double allowance_mm = 0;        ///< seam allowance around each patch, mm, ≥ 0
+  double sheet_width_mm = 500;    ///< roll width the patches are laid out on, mm, > 0
+  ProgressFn progress;            ///< stages "segment", "flatten", "layout", "print"
+};
+
+struct CoverTimings {
+  double segment_ms = 0, flatten_ms = 0, layout_ms = 0, print_ms = 0;
+};
+
+struct CoverResult {
+  Material material;              ///< the preset with the project's overrides applied
+  SegmentResult segmentation;
+  FlattenResult flattening;
+  std::vector<PatchOutline> outlines;
+  GridLayout layout;              ///< patches on the roll (shelf layout until nesting lands)
+  double layout_utilization = 0;  ///< patch area ÷ (roll width × used length)
+  std::optional<OffsetResult> print;  ///< nullopt when make_print is off or the mesh is open
+  CoverTimings timings;
+  std::vector<std::string> diagnostics;  ///< one line each, for the user
+};
+
+/// Runs every stage. Throws UserError for bad options or input (naming what), Cancelled
+/// through `progress`. An open mesh gets patches but no print (a diagnostic says why).
+CoverResult run_cover(const Mesh& mesh, const Project& project, const CoverOptions& options = {});
+
+/// Area of a closed polygon (positive when counter-clockwise), mm².
+double polygon_area(const std::vector<Vec2>& poly);
+
+}  // namespace coverit
