@@ -6,8 +6,19 @@
 // Then the curve chart count vs. stretch over a few tolerances (bunny), and the time to
 // re-segment the bunny after moving one seed.
 //
-// Usage: bench_segment [--quick] [--tol T] [--mesh NAME] [DATA_DIR]
-// Tuning aids (environment): MMEAN, MMAX (merge factors), LLOYD, WCOMP, WSMOOTH.
+// Usage: bench_segment [options] [DATA_DIR]
+//   --quick              skip bunny00
+//   --mesh NAME          only this mesh (bunny, cow, elephant, camel, bunny00)
+//   --tol T              developability tolerance instead of felt's
+//   --stretch S          per-chart LSCM stretch limit instead of felt's (0: off)
+//   --stretch-merge F    SegmentOptions::stretch_merge_mean_factor
+//   --merge-mean F       SegmentOptions::merge_mean_factor
+//   --merge-max F        SegmentOptions::merge_max_factor
+//   --lloyd N            SegmentOptions::max_lloyd_iterations
+//   --w-comp W           SegmentOptions::weight_compactness
+//   --w-smooth W         SegmentOptions::weight_smoothness
+//   --charts             per-chart LSCM figures (faces, L2, flips) of charts over the
+//                        stretch limit or with flips, ours and VSA's
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -60,21 +71,44 @@ int main(int argc, char** argv) {
   bool quick = false;
   double tol_override = -1;
   std::string only;
+  double stretch_override = -1, stretch_merge = -1, merge_mean = -1, merge_max = -1, w_comp = -1, w_smooth = -1;
+  int lloyd = -1;
+  bool per_chart = false;
   for (int i = 1; i < argc; ++i) {
+    const auto value = [&](const char* flag) {
+      if (std::strcmp(argv[i], flag) || i + 1 >= argc) return false;
+      ++i;
+      return true;
+    };
     if (!std::strcmp(argv[i], "--quick")) quick = true;
-    else if (!std::strcmp(argv[i], "--tol") && i + 1 < argc) tol_override = std::atof(argv[++i]);
-    else if (!std::strcmp(argv[i], "--mesh") && i + 1 < argc) only = argv[++i];
-    else data = argv[i];
+    else if (!std::strcmp(argv[i], "--charts")) per_chart = true;
+    else if (value("--tol")) tol_override = std::atof(argv[i]);
+    else if (value("--mesh")) only = argv[i];
+    else if (value("--stretch")) stretch_override = std::atof(argv[i]);
+    else if (value("--stretch-merge")) stretch_merge = std::atof(argv[i]);
+    else if (value("--merge-mean")) merge_mean = std::atof(argv[i]);
+    else if (value("--merge-max")) merge_max = std::atof(argv[i]);
+    else if (value("--lloyd")) lloyd = std::atoi(argv[i]);
+    else if (value("--w-comp")) w_comp = std::atof(argv[i]);
+    else if (value("--w-smooth")) w_smooth = std::atof(argv[i]);
+    else if (argv[i][0] == '-') {
+      std::fprintf(stderr, "bench_segment: unknown option %s (see the usage at the top of segment_bench.cpp)\n",
+                   argv[i]);
+      return 2;
+    } else data = argv[i];
   }
   const Material felt = find_material("felt");
   SegmentOptions base = segment_options_for(felt);
   if (tol_override > 0) base.dev_tolerance = tol_override;
-  if (const char* e = std::getenv("MMEAN")) base.merge_mean_factor = std::atof(e);
-  if (const char* e = std::getenv("MMAX")) base.merge_max_factor = std::atof(e);
-  if (const char* e = std::getenv("LLOYD")) base.max_lloyd_iterations = std::atoi(e);
-  if (const char* e = std::getenv("WCOMP")) base.weight_compactness = std::atof(e);
-  if (const char* e = std::getenv("WSMOOTH")) base.weight_smoothness = std::atof(e);
-  std::printf("material felt (%s): tolerance %.4g\n", felt.file.c_str(), base.dev_tolerance);
+  if (stretch_override >= 0) base.max_chart_stretch = stretch_override;
+  if (stretch_merge >= 0) base.stretch_merge_mean_factor = stretch_merge;
+  if (merge_mean >= 0) base.merge_mean_factor = merge_mean;
+  if (merge_max >= 0) base.merge_max_factor = merge_max;
+  if (lloyd >= 0) base.max_lloyd_iterations = lloyd;
+  if (w_comp >= 0) base.weight_compactness = w_comp;
+  if (w_smooth >= 0) base.weight_smoothness = w_smooth;
+  std::printf("material felt (%s): tolerance %.4g, chart stretch limit %.4g\n", felt.file.c_str(), base.dev_tolerance,
+              base.max_chart_stretch);
 
   struct Input { const char* name; const char* rel; };
   const std::vector<Input> inputs = {{"bunny", "meshes/bunny.obj"},       {"cow", "meshes/cgal/cow.off"},
@@ -116,10 +150,27 @@ int main(int argc, char** argv) {
     r.vsa_flip_charts = ve.charts_with_flips;
     r.vsa_failed = ve.failed;
     rows.push_back(r);
+    if (per_chart) {
+      const double limit = base.max_chart_stretch > 0 ? base.max_chart_stretch : 1.05;
+      const auto dump = [&](const char* who, const LscmEvaluation& ev, const std::vector<std::uint32_t>& lab) {
+        for (const ChartFlattening& cf : ev.charts) {
+          if (cf.ok && cf.stats.flipped == 0 && cf.stats.l2 <= limit) continue;
+          const std::size_t nfc = static_cast<std::size_t>(std::count(lab.begin(), lab.end(), cf.chart));
+          std::printf("  %s %s chart %u: %zu faces, %.0f mm2, L2 %.4f, Linf %.3f, %zu flips%s%s\n", in.name, who,
+                      cf.chart, nfc, cf.stats.area_3d_mm2, cf.stats.l2, cf.stats.linf, cf.stats.flipped,
+                      cf.ok ? "" : ", LSCM failed: ", cf.error.c_str());
+        }
+      };
+      dump("ours", e, s.chart_of_face);
+      dump("vsa", ve, v);
+    }
     for (const std::string& d : s.diagnostics) std::fprintf(stderr, "  %s\n", d.c_str());
-    std::fprintf(stderr, "%s done (%zu charts, %zu Lloyd, %zu merges, %zu splits, %zu small, %zu moved)\n", in.name,
-                 r.charts, static_cast<std::size_t>(s.stats.lloyd_iterations), s.stats.merges, s.stats.disk_splits,
-                 s.stats.small_absorbed, s.stats.boundary_moves);
+    std::fprintf(stderr,
+                 "%s done (%zu charts, %zu Lloyd, %zu merges, %zu splits, %zu small, %zu moved, %zu stretch splits, "
+                 "%zu stretch merges, %zu LSCM checks)\n",
+                 in.name, r.charts, static_cast<std::size_t>(s.stats.lloyd_iterations), s.stats.merges,
+                 s.stats.disk_splits, s.stats.small_absorbed, s.stats.boundary_moves, s.stats.stretch_splits,
+                 s.stats.stretch_merges, s.stats.lscm_checks);
   }
 
   std::printf("\n%-9s %6s | %6s %5s %9s %9s %7s %6s | %6s %5s %9s %9s %7s %6s | %7s %7s %7s\n", "mesh", "faces",
@@ -155,10 +206,18 @@ int main(int argc, char** argv) {
     c.seeds.push_back({ctx.graph.centroid[100]});
     segment(ctx, c, base);
     c.seeds[0].point_mm = ctx.graph.centroid[ctx.graph.neighbour[100][0]];
-    const auto t0 = std::chrono::steady_clock::now();
+    auto t0 = std::chrono::steady_clock::now();
     const SegmentResult s = segment(ctx, c, base);
-    std::printf("\nbunny re-segmentation after moving one seed: %.1f ms (%zu charts)\n", ms_since(t0),
-                s.charts.size());
+    std::printf("\nbunny re-segmentation after moving one seed: %.1f ms (%zu charts, %zu LSCM checks)\n",
+                ms_since(t0), s.charts.size(), s.stats.lscm_checks);
+    // Interactive preview: the same without the chart-level LSCM check.
+    SegmentOptions preview = base;
+    preview.max_chart_stretch = 0;
+    segment(ctx, c, preview);
+    t0 = std::chrono::steady_clock::now();
+    const SegmentResult p = segment(ctx, c, preview);
+    std::printf("bunny re-segmentation, stretch check off (preview): %.1f ms (%zu charts)\n", ms_since(t0),
+                p.charts.size());
   }
   return 0;
 }

@@ -78,6 +78,9 @@ std::size_t line_of(std::string_view text, std::size_t byte) {
 
 SegmentOptions segment_options_for(const Material& m, SegmentOptions base) {
   base.dev_tolerance = m.dev_tolerance;
+  // Half of what the material forgives goes to the chart budget under plain LSCM; the
+  // rest is left for the pipeline (ARAP, seam allowance, sewing).
+  base.max_chart_stretch = 1.0 + 0.5 * std::max(0.0, m.stretch_limit - 1.0);
   return base;
 }
 

@@ -1,6 +1,7 @@
 #include "core/segment/segment.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -8,6 +9,7 @@
 #include <string>
 
 #include "core/common/error.hpp"
+#include "core/segment/chart_lscm.hpp"
 #include "core/segment/detail/region_topology.hpp"
 
 namespace coverit {
@@ -33,6 +35,10 @@ struct ChartState {
   std::size_t count = 0;
   std::uint32_t version = 0;
   Vec3 seed_centroid{};
+  /// Stretch check of the current faces: 0 unknown, 1 flattens within the limit.
+  int flat = 0;
+  /// Bumped whenever the chart's faces change wholesale (merge, split).
+  std::uint32_t content = 0;
 };
 
 struct Candidate {
@@ -108,7 +114,7 @@ public:
     refit_all();
     build_face_lists();
     note(r, "after growth and Lloyd");
-    if (o_.merge) merge_charts(false);
+    if (o_.merge) merge_charts(o_.merge_mean_factor, false);
     note(r, "after merging");
     report_progress(progress_, "segment", 0.75);
     smooth_boundaries();
@@ -117,9 +123,15 @@ public:
     note(r, "after absorbing small charts");
     make_disks();
     note(r, "after disk repair");
-    if (o_.merge) merge_charts(false);
+    if (o_.merge) merge_charts(o_.merge_mean_factor, false);
     absorb_small();
     note(r, "after merging the repaired charts");
+    if (o_.max_chart_stretch > 0) {
+      enforce_stretch();
+      note(r, "after the stretch check");
+      if (o_.merge) merge_charts(std::max(o_.merge_mean_factor, o_.stretch_merge_mean_factor), true);
+      note(r, "after the stretch-checked merge");
+    }
     report_progress(progress_, "segment", 0.95);
     finish(r);
     r.stats.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -525,16 +537,22 @@ private:
     charts_[into].area += charts_[from].area;
     charts_[into].count += charts_[from].count;
     charts_[into].cone = fit(charts_[into]);
+    charts_[into].flat = 0;
+    ++charts_[into].content;
     charts_[from].alive = false;
     charts_[from].area = 0;
     charts_[from].count = 0;
     charts_[from].sums = {};
   }
 
-  /// Merge adjacent charts, smallest first. With `any_fit` false the union must keep every
-  /// face within τ of the union's cone; the union must be a disk (or as good as before).
-  void merge_charts(bool any_fit) {
-    (void)any_fit;
+  /// Merge adjacent charts, smallest first, best-fitting union first. A union must be a
+  /// disk and fit one cone: area-weighted mean F_dev <= mean_factor * tau. Without
+  /// `flatten_decides` every face must also stay within merge_max_factor * tau; with it
+  /// (stretch check on) the union's LSCM must stay within max_chart_stretch without flips
+  /// instead. With the stretch check on, every union is flattened before it is accepted.
+  void merge_charts(double mean_factor, bool flatten_decides) {
+    const bool check_stretch = o_.max_chart_stretch > 0;
+    refused_.clear();
     bool changed = true;
     while (changed) {
       changed = false;
@@ -554,27 +572,88 @@ private:
           cands_.push_back({fit_cone(s).mean_error, b});
         }
         std::sort(cands_.begin(), cands_.end());
-        const double mean_tol = o_.merge_mean_factor * tol_, max_tol = o_.merge_max_factor * tol_;
+        const double mean_tol = mean_factor * tol_, max_tol = o_.merge_max_factor * tol_;
         for (const auto& [err, b] : cands_) {
           if (err > mean_tol) break;
-          ConeSums s = charts_[a].sums;
-          s.add(charts_[b].sums);
-          const Cone cone = fit_cone(s);
-          bool ok = true;
-          for (std::uint32_t f : faces_of_[a])
-            if (cone.error(g_.normal[f]) > max_tol) { ok = false; break; }
-          if (ok)
-            for (std::uint32_t f : faces_of_[b])
+          if (!flatten_decides) {
+            ConeSums s = charts_[a].sums;
+            s.add(charts_[b].sums);
+            const Cone cone = fit_cone(s);
+            bool ok = true;
+            for (std::uint32_t f : faces_of_[a])
               if (cone.error(g_.normal[f]) > max_tol) { ok = false; break; }
-          if (!ok) continue;
+            if (ok)
+              for (std::uint32_t f : faces_of_[b])
+                if (cone.error(g_.normal[f]) > max_tol) { ok = false; break; }
+            if (!ok) continue;
+          }
+          const std::array<std::uint32_t, 4> key{std::min(a, b), charts_[std::min(a, b)].content, std::max(a, b),
+                                                 charts_[std::max(a, b)].content};
+          if (check_stretch && std::find(refused_.begin(), refused_.end(), key) != refused_.end()) continue;
           if (!union_topology(a, b).disk()) continue;
+          if (check_stretch && !flattens(uni_)) {
+            refused_.push_back(key);
+            continue;
+          }
           // The user-seeded chart keeps its id.
+          const std::uint32_t kept = charts_[a].user ? a : b;
           if (charts_[a].user) absorb(b, a); else absorb(a, b);
+          if (check_stretch) charts_[kept].flat = 1;
           ++stats_.merges;
+          if (flatten_decides) ++stats_.stretch_merges;
           changed = true;
           break;
         }
       }
+    }
+  }
+
+  /// True when the faces flatten by a plain LSCM with L2 stretch <= max_chart_stretch and
+  /// no flipped triangle (the faces must form a disk).
+  bool flattens(const std::vector<std::uint32_t>& faces) {
+    ++stats_.lscm_checks;
+    if (remap_.size() != m_.vertices.size()) remap_.assign(m_.vertices.size(), kNone);
+    flat_mesh_.vertices.clear();
+    flat_mesh_.faces.clear();
+    flat_verts_.clear();
+    for (std::uint32_t f : faces) {
+      Triangle t;
+      for (int k = 0; k < 3; ++k) {
+        const VertexIndex v = m_.faces[f][k];
+        if (remap_[v] == kNone) {
+          remap_[v] = static_cast<std::uint32_t>(flat_mesh_.vertices.size());
+          flat_verts_.push_back(v);
+          flat_mesh_.vertices.push_back(m_.vertices[v]);
+        }
+        t[k] = remap_[v];
+      }
+      flat_mesh_.faces.push_back(t);
+    }
+    for (VertexIndex v : flat_verts_) remap_[v] = kNone;
+    if (!lscm_flatten(flat_mesh_, uv_, lscm_error_)) return false;
+    const StretchStats st = stretch(flat_mesh_, uv_);
+    return st.flipped == 0 && st.l2 <= o_.max_chart_stretch;
+  }
+
+  /// Every chart that does not flatten within max_chart_stretch (or flips) is split in two
+  /// (geodesic Voronoi of its farthest pair); repeated on the pieces.
+  void enforce_stretch() {
+    for (ChartState& c : charts_) c.flat = 0;
+    for (int round = 0; round < o_.max_stretch_splits; ++round) {
+      bool any = false;
+      const std::size_t n = charts_.size();
+      for (std::uint32_t c = 0; c < n; ++c) {
+        if (!charts_[c].alive || faces_of_[c].size() < 2 || charts_[c].flat == 1) continue;
+        if (flattens(faces_of_[c])) {
+          charts_[c].flat = 1;
+          continue;
+        }
+        split(c, true);
+        ++stats_.stretch_splits;
+        any = true;
+      }
+      if (!any) return;
+      make_disks();
     }
   }
 
@@ -706,6 +785,99 @@ private:
     }
     refit_all();
     build_face_lists();
+    shift_seam_layers(w);
+  }
+
+  /// Seam visibility cost of the edges around the faces in layer_ (marked in mark_) under
+  /// the current labels, each edge once.
+  template <class Weight>
+  double layer_seam_cost(Weight w) const {
+    double sum = 0;
+    for (std::uint32_t f : layer_)
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t n = g_.neighbour[f][k];
+        if (n == kNoFace || label_[n] == label_[f] || (mark_[n] && n < f)) continue;
+        sum += g_.edge_length[f][k] * w(f, n);
+      }
+    return sum;
+  }
+
+  /// Single faces cannot move a straight seam (each step adds a zig-zag first), so whole
+  /// rows move: the faces of chart c along its border with d go to d when that lowers the
+  /// seam cost, they fit d's cone as merges must (each face within merge_max_factor·τ, the
+  /// refitted mean within merge_mean_factor·τ), and
+  /// both charts stay disks. Chart count does not change.
+  template <class Weight>
+  void shift_seam_layers(Weight w) {
+    if (mark_.size() != nf_) mark_.assign(nf_, 0);
+    for (int pass = 0; pass < 4 * o_.boundary_smoothing_passes + 4; ++pass) {
+      std::size_t moved = 0;
+      for (std::uint32_t c = 0; c < charts_.size(); ++c) {
+        if (!charts_[c].alive || faces_of_[c].size() < 2) continue;
+        neighbours_of(c);
+        pair_nbr_.assign(nbr_.begin(), nbr_.end());
+        for (const auto& [d, len] : pair_nbr_) {
+          if (len <= 0 || faces_of_[c].size() < 2) continue;
+          layer_.clear();
+          for (std::uint32_t f : faces_of_[c]) {
+            if (f == charts_[c].seed) continue;
+            for (int k = 0; k < 3; ++k) {
+              const std::uint32_t n = g_.neighbour[f][k];
+              if (n != kNoFace && label_[n] == d && !hard_[3 * f + k]) {
+                layer_.push_back(f);
+                break;
+              }
+            }
+          }
+          if (layer_.empty() || layer_.size() >= faces_of_[c].size()) continue;
+          bool ok = true;
+          ConeSums sd = charts_[d].sums;
+          for (std::uint32_t f : layer_) {
+            if (charts_[d].cone.error(g_.normal[f]) > o_.merge_max_factor * tol_ || !compatible(f, d)) {
+              ok = false;
+              break;
+            }
+            sd.add(g_.normal[f], g_.area[f]);
+          }
+          if (!ok || fit_cone(sd, g_.normal[charts_[d].seed]).mean_error > o_.merge_mean_factor * tol_) continue;
+          for (std::uint32_t f : layer_) mark_[f] = 1;
+          const double before = layer_seam_cost(w);
+          for (std::uint32_t f : layer_) label_[f] = d;
+          const double after = layer_seam_cost(w);
+          bool accept = after < before - 1e-9;
+          if (accept) {
+            rest_.clear();
+            for (std::uint32_t f : faces_of_[c]) if (label_[f] == c) rest_.push_back(f);
+            uni_.assign(faces_of_[d].begin(), faces_of_[d].end());
+            uni_.insert(uni_.end(), layer_.begin(), layer_.end());
+            accept = topo_.compute(m_, g_, rest_, [&](std::uint32_t f) { return label_[f] == c; }).disk() &&
+                     topo_.compute(m_, g_, uni_, [&](std::uint32_t f) { return label_[f] == d; }).disk();
+          }
+          for (std::uint32_t f : layer_) mark_[f] = 0;
+          if (!accept) {
+            for (std::uint32_t f : layer_) label_[f] = c;
+            continue;
+          }
+          faces_of_[c].swap(rest_);
+          faces_of_[d].swap(uni_);
+          for (std::uint32_t x : {c, d}) {
+            ChartState& ch = charts_[x];
+            ch.sums = {};
+            ch.area = 0;
+            ch.count = 0;
+            for (std::uint32_t f : faces_of_[x]) {
+              ch.sums.add(g_.normal[f], g_.area[f]);
+              ch.area += g_.area[f];
+              ++ch.count;
+            }
+            ch.cone = fit(ch);
+          }
+          stats_.boundary_moves += layer_.size();
+          ++moved;
+        }
+      }
+      if (moved == 0) break;
+    }
   }
 
   double min_area() const {
@@ -823,6 +995,8 @@ private:
       }
       ch.cone = fit(ch);
       ch.alive = true;
+      ch.flat = 0;
+      ++ch.content;
     }
   }
 
@@ -893,6 +1067,13 @@ private:
   std::vector<std::pair<std::uint32_t, double>> nbr_;
   std::vector<std::uint32_t> touched_, sources_, stack_, comp_, pick_, order_, uni_, reach_;
   std::vector<std::uint32_t> user_seed_faces_;
+  std::vector<std::array<std::uint32_t, 4>> refused_;
+  std::vector<std::pair<std::uint32_t, double>> pair_nbr_;
+  std::vector<std::uint32_t> layer_, rest_;  ///< unions that failed the stretch check
+  std::vector<std::uint32_t> remap_, flat_verts_;
+  Mesh flat_mesh_;
+  std::vector<Uv> uv_;
+  std::string lscm_error_;
   detail::RegionTopology topo_;
   SegmentStats stats_;
 };
@@ -921,6 +1102,9 @@ void validate_options(const SegmentOptions& o) {
   if (!std::isfinite(o.min_chart_area_mm2)) bad("min_chart_area_mm2", "must be finite");
   nonneg(o.min_chart_area_fraction, "min_chart_area_fraction");
   if (o.max_disk_repairs < 0) bad("max_disk_repairs", "must be >= 0");
+  if (!(o.max_chart_stretch == 0 || o.max_chart_stretch >= 1)) bad("max_chart_stretch", "must be 0 (off) or >= 1");
+  nonneg(o.stretch_merge_mean_factor, "stretch_merge_mean_factor");
+  if (o.max_stretch_splits < 0) bad("max_stretch_splits", "must be >= 0");
 }
 
 SegmentContext prepare_segmentation(const Mesh& mesh, const PrepareOptions& o) {

@@ -78,9 +78,11 @@ struct SegmentOptions {
   /// meet there), unitless; only with visibility != Off.
   double weight_visibility = 1.0;
   VisibilityMode visibility = VisibilityMode::Planes;
-  /// Order the growth by visibility too (δ term: hidden faces last). Off: only the
-  /// boundary pass (seam length × visibility) moves seams.
-  bool visibility_in_growth = true;
+  /// Order the growth by visibility too (δ term: hidden faces last). Off (default): only
+  /// the boundary pass after merging (seam length × visibility, faces move between charts
+  /// within τ) moves seams, so visibility changes where seams run but not how many charts
+  /// there are; on, the growth order changes and with it the charts themselves.
+  bool visibility_in_growth = false;
   /// Inside smoothing regions χ is multiplied by this, unitless.
   double smoothing_region_factor = 10.0;
   /// Edges whose dihedral angle exceeds this are hard seams, degrees; 0 = off.
@@ -112,6 +114,18 @@ struct SegmentOptions {
   double min_chart_area_fraction = 0.003;
   /// Rounds of disk repair (split non-disk charts in two) at most.
   int max_disk_repairs = 64;
+  /// Chart-level stretch check: every final chart is flattened by a plain LSCM
+  /// (core/segment/chart_lscm.hpp); a chart whose Sander L2 stretch exceeds this, or that
+  /// has a flipped triangle, is split in two (repeatedly), and a merge is refused when the
+  /// union would exceed it. Unitless (1 = isometric); 0 = off (cone fit only). The
+  /// material's stretch limit is the natural value (segment_options_for sets it).
+  double max_chart_stretch = 0;
+  /// With the stretch check on, a last merge pass accepts unions whose cone fit is within
+  /// this × τ (area-weighted mean) when their LSCM stays within max_chart_stretch without
+  /// flips: the flattening, not the proxy, decides. Unitless; 0 = no such pass.
+  double stretch_merge_mean_factor = 4.0;
+  /// Rounds of stretch splitting at most (each round splits every failing chart once).
+  int max_stretch_splits = 8;
 };
 
 /// Built once per mesh; every segment() call reads it only.
@@ -152,6 +166,9 @@ struct SegmentStats {
   std::size_t small_absorbed = 0;
   std::size_t disk_splits = 0;
   std::size_t boundary_moves = 0;
+  std::size_t stretch_splits = 0;   ///< charts split by the stretch check
+  std::size_t stretch_merges = 0;   ///< merges accepted by the stretch-checked pass
+  std::size_t lscm_checks = 0;      ///< charts or unions flattened by the stretch check
   std::size_t hard_edges = 0;       ///< face-graph edges no chart crosses (both sides once)
   std::size_t faces_over_tolerance = 0;  ///< final faces with F_dev > τ (after merges/splits)
   double time_ms = 0;

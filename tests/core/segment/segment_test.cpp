@@ -5,6 +5,7 @@
 #include <set>
 
 #include "core/mesh/mesh_io.hpp"
+#include "core/segment/chart_lscm.hpp"
 #include "core/segment/segment.hpp"
 #include "tests/core/segment/shapes.hpp"
 #include "tests/support/test_support.hpp"
@@ -105,10 +106,9 @@ TEST(Segment, ClosedSphereIsCutIntoDisks) {
   EXPECT_GE(r.charts.size(), 2u);
 }
 
-// DISABLED: does not hold yet. On this sphere F_vis (growth order + seam relocation)
-// changes the chart count (11 -> 13) and the up-facing seam length grows (318 -> 405 mm).
-// Run with --gtest_also_run_disabled_tests to see the figures.
-TEST(Segment, DISABLED_GroundPlaneMovesSeamsOffUpFacingFaces) {
+// F_vis moves seams (whole rows of faces between charts, within the merge fit) without
+// changing the charts' number: compare seam length on up-facing faces at equal counts.
+TEST(Segment, GroundPlaneMovesSeamsOffUpFacingFaces) {
   const Mesh m = test::uv_sphere(30, 48, 24);
   const SegmentContext ctx = prepare_segmentation(m);
   SegmentConstraints c;
@@ -121,7 +121,25 @@ TEST(Segment, DISABLED_GroundPlaneMovesSeamsOffUpFacingFaces) {
   const SegmentResult r_off = segment(ctx, c, off);
   const double up_on = seam_length_facing(ctx.graph, r_on.chart_of_face, {0, 0, 1}, 0.0);
   const double up_off = seam_length_facing(ctx.graph, r_off.chart_of_face, {0, 0, 1}, 0.0);
-  EXPECT_LT(up_on, up_off) << "charts on " << r_on.charts.size() << ", off " << r_off.charts.size();
+  EXPECT_EQ(r_on.charts.size(), r_off.charts.size());
+  EXPECT_LT(up_on, up_off) << "up-facing seams on " << up_on << " mm, off " << up_off << " mm; charts on " << r_on.charts.size() << ", off " << r_off.charts.size();
+}
+
+// The stretch check: every chart flattens by plain LSCM within the limit and without a
+// flipped triangle, and the charts stay a partition into disks.
+TEST(Segment, StretchCheckBoundsEveryChartsLscmStretch) {
+  const Mesh m = test::uv_sphere(30, 48, 24);
+  const SegmentContext ctx = prepare_segmentation(m);
+  SegmentOptions o;
+  o.dev_tolerance = 0.03;
+  o.max_chart_stretch = 1.04;
+  const SegmentResult r = segment(ctx, {}, o);
+  expect_partition(m, ctx, r);
+  EXPECT_GT(r.stats.lscm_checks, 0u);
+  const LscmEvaluation e = evaluate_lscm(m, r.chart_of_face, r.charts.size());
+  EXPECT_EQ(e.failed, 0u);
+  EXPECT_EQ(e.flipped, 0u);
+  for (const ChartFlattening& c : e.charts) EXPECT_LE(c.stats.l2, 1.04) << "chart " << c.chart;
 }
 
 TEST(Segment, FeatureAngleMakesCubeEdgesSeams) {
