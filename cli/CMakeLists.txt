@@ -9,6 +9,7 @@ add_executable(coverit
   commands/simplify.cpp
   commands/segment.cpp
   commands/flatten.cpp
+  commands/guide.cpp
 )
 target_link_libraries(coverit PRIVATE coverit_core CLI11::CLI11 nlohmann_json::nlohmann_json)
 coverit_configure_target(coverit)

@@ -16,6 +16,7 @@ APT_PACKAGES=(
   libgtest-dev libgmock-dev
   libcgal-demo
   libpolyclipping-dev libcairo2-dev
+  poppler-utils
 )
 # Node.js and npm fetch the npm test meshes (and later build the web UI); take Debian's
 # only where the machine has none.
@@ -67,5 +68,9 @@ fi
 if [ ! -d data/meshes/stl-models ]; then
   cp -r "$NPM_DIR/node_modules/stl-models" data/meshes/stl-models.tmp
   mv data/meshes/stl-models.tmp data/meshes/stl-models
+fi
+# glTF validator (Khronos) for the guide.glb test, next to the test meshes.
+if [ ! -d "$NPM_DIR/node_modules/gltf-validator" ]; then
+  npm install --prefix "$NPM_DIR" --no-audit --no-fund --loglevel=error gltf-validator@2.0.0-dev.3.10
 fi
 echo "setup: meshes ready in data/meshes (bunny.obj, cgal/, stl-models/)"

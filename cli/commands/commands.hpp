@@ -14,6 +14,7 @@ void register_offset(CLI::App& app, GlobalOptions& g);
 void register_simplify(CLI::App& app, GlobalOptions& g);
 void register_segment(CLI::App& app, GlobalOptions& g);
 void register_flatten(CLI::App& app, GlobalOptions& g);
+void register_guide(CLI::App& app, GlobalOptions& g);
 
 /// Adds every subcommand, in the order --help lists them.
 inline void register_commands(CLI::App& app, GlobalOptions& g) {
@@ -25,6 +26,7 @@ inline void register_commands(CLI::App& app, GlobalOptions& g) {
   register_simplify(app, g);
   register_segment(app, g);
   register_flatten(app, g);
+  register_guide(app, g);
 }
 
 }  // namespace coverit::cli

@@ -5,5 +5,8 @@ target_sources(coverit_core PRIVATE
   dxf.cpp
   pdf.cpp
   patch_layout.cpp
+  gltf.cpp
+  assembly_sheet.cpp
 )
 target_link_libraries(coverit_core PRIVATE PkgConfig::CAIRO)
+target_link_libraries(coverit_core PRIVATE nlohmann_json::nlohmann_json)
