@@ -1,6 +1,7 @@
 // coverit cover MESH|project.json --material NAME --out DIR: the whole job for one
 // material — charts, flattened patches on the roll (SVG, PDF, DXF), the print offset
-// inward by the material thickness (3MF, STL), project.json and report.json.
+// inward by the material thickness (3MF, STL), the guides (guide.glb, assembly.pdf),
+// project.json and report.json.
 #include <chrono>
 #include <filesystem>
 #include <iostream>
@@ -26,6 +27,7 @@ struct CoverArgs {
   double glue_mm = 0;
   double voxel_mm = 0;
   bool no_print = false;
+  bool no_guide = false;
   std::string page = "a4";
   bool json = false;
   MeshInputOptions mesh;
@@ -89,13 +91,20 @@ nlohmann::json report_json(const CoverResult& r, const LoadResult& loaded, const
   } else {
     j["print"] = nullptr;
   }
+  if (r.guide) {
+    j["guide"] = {{"patches", r.guide->colour.size()},
+                  {"min_adjacent_delta_e", r.guide->min_adjacent_delta_e},
+                  {"assembly_steps", r.guide->steps.size()}};
+  } else {
+    j["guide"] = nullptr;
+  }
   j["diagnostics"] = r.diagnostics;
   j["timings_ms"] = {{"load", loaded.read_ms},
                      {"segment", r.timings.segment_ms},
                      {"flatten", r.timings.flatten_ms},
                      {"nest", r.timings.layout_ms},
                      {"print", r.timings.print_ms},
-                     {"guide", 0},
+                     {"guide", r.timings.guide_ms},
                      {"total", total_ms}};
   return j;
 }
@@ -126,6 +135,7 @@ void run_cover_command(const CoverArgs& a, const GlobalOptions& g) {
   co.glue_mm = a.glue_mm;
   co.offset_voxel_mm = a.voxel_mm;
   co.make_print = !a.no_print;
+  co.make_guide = !a.no_guide;
   if (g.verbose)
     co.progress = [](std::string_view stage, double f) {
       if (f == 0) std::cerr << "cover: " << stage << "\n";
@@ -146,6 +156,11 @@ void run_cover_command(const CoverArgs& a, const GlobalOptions& g) {
   if (r.print) {
     save_mesh(r.print->mesh, out / "print.3mf");
     save_mesh(r.print->mesh, out / "print.stl");
+  }
+  if (r.guide) {
+    GuideFileOptions gfo;
+    gfo.page = a.page;
+    write_guide_files(loaded.mesh, r.flattening, *r.guide, out, gfo);
   }
   const nlohmann::json report = report_json(r, loaded, mesh_path.string(), a, ms_since(t0));
   write_file_atomically(out / "report.json", report.dump(2) + "\n");
@@ -176,6 +191,7 @@ void register_cover(CLI::App& app, GlobalOptions& g) {
       ->capture_default_str();
   sub->add_option("--voxel-mm", args->voxel_mm, "Offset grid spacing, mm (0 = automatic)")->capture_default_str();
   sub->add_flag("--no-print", args->no_print, "Skip the print (inward offset)");
+  sub->add_flag("--no-guide", args->no_guide, "Skip the guides (guide.glb, assembly.pdf)");
   sub->add_option("--page", args->page, "PDF page: a4 or letter")->capture_default_str();
   sub->add_flag("--json", args->json, "Print report.json to stdout");
   args->mesh.add_to(*sub);

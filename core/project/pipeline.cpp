@@ -110,6 +110,12 @@ CoverResult run_cover(const Mesh& mesh, const Project& project, const CoverOptio
     }
     r.timings.print_ms = ms_since(t);
   }
+  if (o.make_guide) {
+    report_progress(o.progress, "guide", 0);
+    t = std::chrono::steady_clock::now();
+    r.guide = make_guide(mesh, r.flattening);
+    r.timings.guide_ms = ms_since(t);
+  }
   report_progress(o.progress, "done", 1);
   return r;
 }

@@ -11,6 +11,7 @@
 #include "core/export/patch_layout.hpp"
 #include "core/flatten/flatten.hpp"
 #include "core/flatten/outline.hpp"
+#include "core/guide/guide.hpp"
 #include "core/material/material.hpp"
 #include "core/mesh/mesh.hpp"
 #include "core/print/offset.hpp"
@@ -21,15 +22,16 @@ namespace coverit {
 
 struct CoverOptions {
   bool make_print = true;         ///< compute the inward offset (the print); off: patches only
+  bool make_guide = true;         ///< colours, fold poses and assembly order
   double glue_mm = 0.0;           ///< added to the material thickness for the offset, mm, ≥ 0
   double offset_voxel_mm = 0;     ///< offset grid spacing, mm; 0 = automatic
   double allowance_mm = 0;        ///< seam allowance around each patch, mm, ≥ 0
   double sheet_width_mm = 500;    ///< roll width the patches are laid out on, mm, > 0
-  ProgressFn progress;            ///< stages "segment", "flatten", "layout", "print"
+  ProgressFn progress;            ///< stages "segment", "flatten", "layout", "print", "guide"
 };
 
 struct CoverTimings {
-  double segment_ms = 0, flatten_ms = 0, layout_ms = 0, print_ms = 0;
+  double segment_ms = 0, flatten_ms = 0, layout_ms = 0, print_ms = 0, guide_ms = 0;
 };
 
 struct CoverResult {
@@ -40,6 +42,7 @@ struct CoverResult {
   GridLayout layout;              ///< patches on the roll (shelf layout until nesting lands)
   double layout_utilization = 0;  ///< patch area ÷ (roll width × used length)
   std::optional<OffsetResult> print;  ///< nullopt when make_print is off or the mesh is open
+  std::optional<Guide> guide;     ///< nullopt when make_guide is off
   CoverTimings timings;
   std::vector<std::string> diagnostics;  ///< one line each, for the user
 };

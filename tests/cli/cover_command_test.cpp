@@ -28,7 +28,7 @@ TEST(CoverCommand, BunnyFeltWritesEveryFileAndAConsistentReport) {
                                               " --size-mm 100 --material felt --out " + q(out));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* f : {"project.json", "report.json", "layout.svg", "layout.pdf", "layout.dxf", "print.3mf",
-                        "print.stl", "face_charts.txt", "segments.ply"})
+                        "print.stl", "face_charts.txt", "segments.ply", "guide.glb", "assembly.pdf"})
     EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
   const auto j = read_json(out / "report.json");
   EXPECT_EQ(j["input"]["faces"], 3674);
@@ -66,8 +66,11 @@ TEST(CoverCommand, BunnyFeltWritesEveryFileAndAConsistentReport) {
   EXPECT_EQ(print.num_faces(), j["print"]["faces"].get<std::size_t>());
   EXPECT_GT(signed_volume(print), 0);
   EXPECT_LT(signed_volume(print), signed_volume(m));  // inside the model
+  // Guides: one colour per patch, neighbours clearly different (issue 7's 20 units).
+  EXPECT_EQ(j["guide"]["patches"].get<std::size_t>(), j["charts"].size());
+  EXPECT_GE(j["guide"]["min_adjacent_delta_e"].get<double>(), 20.0);
   // The project file re-runs.
-  const auto again = test::run_bin("coverit", "cover " + q(out / "project.json") + " --no-print --out " + q(out / "again"));
+  const auto again = test::run_bin("coverit", "cover " + q(out / "project.json") + " --no-print --no-guide --out " + q(out / "again"));
   ASSERT_EQ(again.exit_code, 0) << again.err;
   EXPECT_EQ(read_json(out / "again" / "report.json")["segmentation"]["charts"], j["segmentation"]["charts"]);
 }
