@@ -1,13 +1,18 @@
 // bench_flatten: our flattening (LSCM start, own ARAP, splits, seam matching) against
 // plain CGAL LSCM and CGAL ARAP (ARAP_parameterizer_3) on the same charts, in the same run.
 //
-// Charts are STAND-INS until segmentation lands (tests/support/standin_charts.hpp: region
-// growing by normal deviation). The baselines run on our final patches' face sets (the
-// same disks), scaled to true area, measured with the same stretch code.
-// Usage: bench_flatten [DATA_DIR] [MAX_ANGLE_DEG] (defaults: data/, 40).
+// Two kinds of input charts per mesh (meshes scaled to 100 mm like bench_segment):
+//   seg      real segmentation (core/segment, D-Charts) with the material's tolerance
+//   standin  region growing by normal deviation (tests/support/standin_charts.hpp)
+// The baselines run on our final patches' face sets (the same disks), scaled to true
+// area, measured with the same stretch code; "worse" counts patches whose L2 is above
+// plain LSCM's on the same patch.
+// Usage: bench_flatten [--only seg|standin] [--mesh NAME] [DATA_DIR] [MAX_ANGLE_DEG]
+// (defaults: both, all meshes, data/, 40).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -16,6 +21,9 @@
 #include "core/flatten/charts.hpp"
 #include "core/flatten/flatten.hpp"
 #include "core/flatten/simple_polygon.hpp"
+#include "core/material/material.hpp"
+#include "core/project/project.hpp"
+#include "core/segment/segment.hpp"
 #include "core/mesh/mesh_io.hpp"
 #include "tests/support/standin_charts.hpp"
 
@@ -32,6 +40,8 @@ struct Stats {
   std::size_t charts = 0, flips = 0, overlaps = 0, failed = 0;
   double worst_l2 = 0, mean_l2 = 0, worst_linf = 0, mean_linf = 0, worst_seam = 0, ms = 0;
   std::size_t charts_over_l2 = 0;  // charts with L2 > 1.02
+  std::size_t worse_than_lscm = 0;  // ours only: patches with L2 above plain LSCM's on the same patch
+  std::vector<double> l2;           // per chart
 };
 
 void add_chart(Stats& s, const ChartDistortion& d, bool overlap) {
@@ -42,6 +52,7 @@ void add_chart(Stats& s, const ChartDistortion& d, bool overlap) {
   s.worst_linf = std::max(s.worst_linf, d.linf_stretch);
   s.mean_l2 += d.l2_stretch;
   s.mean_linf += d.linf_stretch;
+  s.l2.push_back(d.l2_stretch);
   if (d.l2_stretch > 1.02) ++s.charts_over_l2;
 }
 void finish(Stats& s) {
@@ -65,6 +76,7 @@ Stats baseline(const Mesh& m, const FlattenResult& r, bool arap) {
   for (auto& [c, u] : results) {
     if (!u.ok) {
       ++s.failed;
+      s.l2.push_back(1e9);
       continue;
     }
     ChartDistortion d0 = chart_distortion(c.vertices, c.faces, u.uv);
@@ -80,51 +92,96 @@ Stats baseline(const Mesh& m, const FlattenResult& r, bool arap) {
 }
 
 void row(const char* mesh, const char* method, const Stats& s, std::size_t splits) {
-  std::printf("%-13s %-12s %6zu %6zu %8.4f %8.4f %8.4f %8.4f %7.3f %6zu %6zu %6zu %9.1f\n", mesh, method, s.charts,
+  std::printf("%-13s %-14s %6zu %6zu %8.4f %8.4f %8.4f %8.4f %7.3f %6zu %6zu %6zu %6zu %9.1f\n", mesh, method, s.charts,
               splits, s.worst_l2, s.mean_l2, s.worst_linf, s.mean_linf, 100 * s.worst_seam, s.flips, s.overlaps,
-              s.charts_over_l2, s.ms);
+              s.charts_over_l2, s.worse_than_lscm, s.ms);
+}
+
+Stats ours_stats(const FlattenResult& r, double ms) {
+  Stats s;
+  s.ms = ms;
+  for (const Patch& pt : r.patches) add_chart(s, pt.distortion, pt.self_overlap);
+  s.worst_seam = r.max_length_mismatch;
+  finish(s);
+  return s;
+}
+
+// Our flattening of `ids` with each material; baselines beside the first (felt).
+void run_set(const Mesh& m, const std::string& name, const std::string& kind, const std::vector<int>& ids,
+             const Material& mat, bool baselines) {
+  int k = 0;
+  for (int id : ids) k = std::max(k, id + 1);
+  FlattenOptions o;
+  o.material = mat;
+  const auto t0 = std::chrono::steady_clock::now();
+  const FlattenResult r = flatten({m, ids}, o);
+  Stats ours = ours_stats(r, ms_since(t0));
+  const std::string label = kind + "/" + mat.name;
+  if (!baselines) {
+    row(name.c_str(), label.c_str(), ours, r.splits.size());
+    std::printf("%-13s %-14s (input charts %d, splits after seams %d, seam rounds %d)\n", name.c_str(), "", k,
+                r.revalidation_splits, r.seam_rounds);
+    return;
+  }
+  const Stats lscm = baseline(m, r, false);
+  for (std::size_t i = 0; i < ours.l2.size() && i < lscm.l2.size(); ++i)
+    if (ours.l2[i] > lscm.l2[i]) ++ours.worse_than_lscm;
+  row(name.c_str(), label.c_str(), ours, r.splits.size());
+  std::printf("%-13s %-14s (input charts %d, splits after seams %d, seam rounds %d)\n", name.c_str(), "", k,
+              r.revalidation_splits, r.seam_rounds);
+  row(name.c_str(), (kind + "/cgal-lscm").c_str(), lscm, 0);
+  const Stats arap = baseline(m, r, true);
+  row(name.c_str(), (kind + "/cgal-arap").c_str(), arap, 0);
+  std::printf("%-13s ratios: mean L2 ours/lscm %.4f, ours/arap %.4f; time ours/cgal-arap %.3f\n", name.c_str(),
+              ours.mean_l2 / lscm.mean_l2, ours.mean_l2 / arap.mean_l2, ours.ms / arap.ms);
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  const fs::path data = argc > 1 ? fs::path(argv[1]) : fs::path("data");
-  const double angle = argc > 2 ? std::stod(argv[2]) : 40.0;
-  const std::vector<std::string> meshes = {"meshes/bunny.obj", "meshes/cgal/cow.off", "meshes/cgal/elephant.off",
-                                           "meshes/cgal/bunny00.off"};
-  std::printf("stand-in charts: region growing, normal deviation <= %.0f deg\n", angle);
-  std::printf("%-13s %-12s %6s %6s %8s %8s %8s %8s %7s %6s %6s %6s %9s\n", "mesh", "method", "charts", "splits",
-              "L2 max", "L2 mean", "Linf max", "Linf avg", "seam %", "flips", "ovl", ">1.02", "ms");
-  for (const std::string& rel : meshes) {
+  std::string only, only_mesh;
+  std::vector<std::string> pos;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--only") && i + 1 < argc) only = argv[++i];
+    else if (!std::strcmp(argv[i], "--mesh") && i + 1 < argc) only_mesh = argv[++i];
+    else pos.emplace_back(argv[i]);
+  }
+  const fs::path data = !pos.empty() ? fs::path(pos[0]) : fs::path("data");
+  const double angle = pos.size() > 1 ? std::stod(pos[1]) : 40.0;
+  const std::vector<std::pair<std::string, std::string>> meshes = {{"bunny", "meshes/bunny.obj"},
+                                                                   {"cow", "meshes/cgal/cow.off"},
+                                                                   {"elephant", "meshes/cgal/elephant.off"},
+                                                                   {"bunny00", "meshes/cgal/bunny00.off"}};
+  const Material felt = find_material("felt"), paper = find_material("paper");
+  std::printf("felt: L2 <= %.3f, Linf <= %.3f; paper: L2 <= %.3f, Linf <= %.3f; stand-in: normal deviation <= %.0f deg\n",
+              felt.max_l2_stretch(), felt.max_linf_stretch, paper.max_l2_stretch(), paper.max_linf_stretch, angle);
+  std::printf("%-13s %-14s %6s %6s %8s %8s %8s %8s %7s %6s %6s %6s %6s %9s\n", "mesh", "charts/method", "charts",
+              "splits", "L2 max", "L2 mean", "Linf max", "Linf avg", "seam %", "flips", "ovl", ">1.02", "worse", "ms");
+  for (const auto& [name, rel] : meshes) {
+    if (!only_mesh.empty() && only_mesh != name) continue;
     const fs::path p = data / rel;
     if (!fs::exists(p)) {
       std::printf("%s: missing\n", p.c_str());
       return 1;
     }
-    const Mesh m = load_mesh(p).mesh;
-    const std::string name = p.filename().string();
-    const std::vector<int> ids = standin::charts_by_normal(m, angle);
-    int k = 0;
-    for (int id : ids) k = std::max(k, id + 1);
-    for (const char* mat : {"felt", "paper"}) {
-      FlattenOptions o;
-      o.material = material_limits(mat);
-      const auto t0 = std::chrono::steady_clock::now();
-      const FlattenResult r = flatten({m, ids}, o);
-      Stats ours;
-      ours.ms = ms_since(t0);
-      for (const Patch& pt : r.patches) add_chart(ours, pt.distortion, pt.self_overlap);
-      ours.worst_seam = r.max_length_mismatch;
-      finish(ours);
-      row(name.c_str(), (std::string("ours/") + mat).c_str(), ours, r.splits.size());
-      if (std::string(mat) == "paper") continue;
-      std::printf("%-13s %-12s (input stand-in charts: %d)\n", name.c_str(), "", k);
-      const Stats lscm = baseline(m, r, false);
-      row(name.c_str(), "cgal-lscm", lscm, 0);
-      const Stats arap = baseline(m, r, true);
-      row(name.c_str(), "cgal-arap", arap, 0);
-      std::printf("%-13s ratios: mean L2 ours/lscm %.4f, ours/arap %.4f; time ours/cgal-arap %.3f\n", name.c_str(),
-                  ours.mean_l2 / lscm.mean_l2, ours.mean_l2 / arap.mean_l2, ours.ms / arap.ms);
+    LoadOptions lo;
+    lo.size_mm = 100.0;
+    const Mesh m = load_mesh(p, lo).mesh;
+    if (only.empty() || only == "seg") {
+      const SegmentContext ctx = prepare_segmentation(m);
+      for (const Material* mat : {&felt, &paper}) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const SegmentResult s = segment(ctx, {}, segment_options_for(*mat));
+        std::printf("%-13s %-14s segmentation (%s, tolerance %.3f): %zu charts in %.0f ms\n", name.c_str(), "",
+                    mat->name.c_str(), mat->dev_tolerance, s.charts.size(), ms_since(t0));
+        const std::vector<int> ids(s.chart_of_face.begin(), s.chart_of_face.end());
+        run_set(m, name, "seg", ids, *mat, mat == &felt);
+      }
+    }
+    if (only.empty() || only == "standin") {
+      const std::vector<int> ids = standin::charts_by_normal(m, angle);
+      run_set(m, name, "standin", ids, felt, true);
+      run_set(m, name, "standin", ids, paper, false);
     }
   }
   return 0;

@@ -3,6 +3,7 @@
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
 #include <cmath>
+#include <limits>
 
 #include "core/common/error.hpp"
 
@@ -17,7 +18,7 @@ struct ArapSolver::Impl {
   std::vector<Tri> tris;
   std::vector<std::array<VertexIndex, 2>> bedges;
   std::vector<double> targets;
-  double w = 1;
+  std::vector<double> w;  // weight per boundary edge
   double pin_w = 1;
   double reg = 0;
   VertexIndex pin = 0;
@@ -32,7 +33,9 @@ ArapSolver::ArapSolver(const std::vector<Vec3>& xyz, const std::vector<Triangle>
     : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
   const auto n = static_cast<Eigen::Index>(xyz.size());
-  s.w = o.boundary_weight;
+  if (!o.edge_weights.empty() && o.edge_weights.size() != boundary_edges.size())
+    throw InternalError("ARAP: edge weight count mismatch");
+  s.w = o.edge_weights.empty() ? std::vector<double>(boundary_edges.size(), o.boundary_weight) : o.edge_weights;
   s.bedges = boundary_edges;
   s.targets.resize(boundary_edges.size());
   for (std::size_t i = 0; i < boundary_edges.size(); ++i)
@@ -66,11 +69,14 @@ ArapSolver::ArapSolver(const std::vector<Vec3>& xyz, const std::vector<Triangle>
     s.tris.push_back(tr);
   }
   if (s.tris.empty()) throw InternalError("ARAP: chart has no non-degenerate triangle");
-  for (const auto& e : boundary_edges) {
-    trip.emplace_back(e[0], e[0], s.w);
-    trip.emplace_back(e[1], e[1], s.w);
-    trip.emplace_back(e[0], e[1], -s.w);
-    trip.emplace_back(e[1], e[0], -s.w);
+  for (std::size_t i = 0; i < boundary_edges.size(); ++i) {
+    const auto& e = boundary_edges[i];
+    const double w = s.w[i];
+    if (!(w >= 0) || !std::isfinite(w)) throw InternalError("ARAP: boundary weight must be finite and >= 0");
+    trip.emplace_back(e[0], e[0], w);
+    trip.emplace_back(e[1], e[1], w);
+    trip.emplace_back(e[0], e[1], -w);
+    trip.emplace_back(e[1], e[0], -w);
   }
   s.pin = s.tris.front().v[0];
   s.pin_w = diag_sum / static_cast<double>(n);
@@ -138,11 +144,12 @@ int ArapSolver::run(std::vector<Vec2>& uv, int iterations, double tolerance) {
       const double len = norm(d);
       const Vec2 dir = len > 0 ? d / len : Vec2{1, 0};
       const Vec2 target = dir * s.targets[e];
-      energy += s.w * ((d.x - target.x) * (d.x - target.x) + (d.y - target.y) * (d.y - target.y));
-      s.bx[a] += s.w * target.x;
-      s.by[a] += s.w * target.y;
-      s.bx[b] -= s.w * target.x;
-      s.by[b] -= s.w * target.y;
+      const double w = s.w[e];
+      energy += w * ((d.x - target.x) * (d.x - target.x) + (d.y - target.y) * (d.y - target.y));
+      s.bx[a] += w * target.x;
+      s.by[a] += w * target.y;
+      s.bx[b] -= w * target.x;
+      s.by[b] -= w * target.y;
     }
     s.bx[s.pin] += s.pin_w * uv[s.pin].x;
     s.by[s.pin] += s.pin_w * uv[s.pin].y;

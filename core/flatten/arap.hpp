@@ -21,6 +21,10 @@ struct ArapOptions {
   /// Weight of the boundary edge-length terms, unitless (a cotangent weight is ~1);
   /// 0 leaves the boundary free.
   double boundary_weight = 1.0;
+  /// Per boundary edge (same order as given to the solver): its own weight, unitless,
+  /// replacing boundary_weight; empty = boundary_weight for every edge. A seam phase uses
+  /// a strong weight (~100) on seam edges so both sides reach the same target length.
+  std::vector<double> edge_weights;
 };
 
 class ArapSolver {

@@ -17,14 +17,6 @@
 
 namespace coverit {
 
-MaterialLimits material_limits(std::string_view name) {
-  if (name == "felt") return {"felt", 1.02, 1.25};
-  if (name == "fur") return {"fur", 1.03, 1.30};
-  if (name == "leather") return {"leather", 1.015, 1.10};
-  if (name == "paper") return {"paper", 1.005, 1.01};
-  throw UserError("unknown material '" + std::string(name) + "' (felt, fur, leather, paper)");
-}
-
 namespace {
 
 std::uint64_t edge_key(VertexIndex a, VertexIndex b) {
@@ -217,7 +209,8 @@ struct Flat {
   int source = -1;
   ChartMesh chart;
   std::vector<std::array<VertexIndex, 2>> bedges;  // boundary edges, local, loop order
-  std::optional<ArapSolver> solver;
+  std::optional<ArapSolver> solver;       // first pass: ordinary boundary weight
+  std::optional<ArapSolver> seam_solver;  // seam phase: strong weight on seam edges
   std::vector<Vec2> raw;  // ARAP output, 3D scale
   double scale = 1;       // raw × scale = true-scale uv (area match)
   std::vector<Vec2> uv;   // mm
@@ -244,14 +237,32 @@ void rescale_and_measure(Flat& f, double keep_within = 0) {
   f.simple = check_simple_polygon(poly);
 }
 
-std::string problem_of(const Flat& f, const MaterialLimits& lim) {
+// Stretch limits a patch is checked against.
+struct Limits {
+  double l2 = 1.05, linf = 1.25;
+  std::string name;
+};
+
+std::string problem_of(const Flat& f, const Limits& lim) {
   if (f.dist.flipped) return std::to_string(f.dist.flipped) + " flipped triangles";
   if (!f.simple.simple) return "self-overlapping outline";
-  if (f.dist.linf_stretch > lim.max_linf_stretch)
-    return "L-inf stretch " + fmt(f.dist.linf_stretch) + " > " + fmt(lim.max_linf_stretch) + " (" + lim.name + ")";
-  if (f.dist.l2_stretch > lim.max_l2_stretch)
-    return "L2 stretch " + fmt(f.dist.l2_stretch) + " > " + fmt(lim.max_l2_stretch) + " (" + lim.name + ")";
+  if (f.dist.linf_stretch > lim.linf)
+    return "L-inf stretch " + fmt(f.dist.linf_stretch) + " > " + fmt(lim.linf) + " (" + lim.name + ")";
+  if (f.dist.l2_stretch > lim.l2)
+    return "L2 stretch " + fmt(f.dist.l2_stretch) + " > " + fmt(lim.l2) + " (" + lim.name + ")";
   return "";
+}
+
+// The local face to cut through: at the first overlapping boundary edge, else the most
+// stretched triangle.
+std::size_t worst_face_of(const Flat& f) {
+  if (f.simple.simple) return f.dist.worst_triangle;
+  const auto& loop = f.chart.boundary_loops.front();
+  const VertexIndex a = loop[f.simple.first_edge], b = loop[(f.simple.first_edge + 1) % loop.size()];
+  for (std::size_t t = 0; t < f.chart.faces.size(); ++t)
+    for (int c = 0; c < 3; ++c)
+      if (f.chart.faces[t][c] == a && f.chart.faces[t][(c + 1) % 3] == b) return t;
+  return 0;
 }
 
 }  // namespace
@@ -259,8 +270,15 @@ std::string problem_of(const Flat& f, const MaterialLimits& lim) {
 FlattenResult flatten(const Charts& charts, const FlattenOptions& o) {
   const Mesh& m = charts.mesh;
   const int k = check_charts(charts);
+  if (!(o.stretch_headroom >= 0 && o.stretch_headroom < 1)) throw UserError("flatten options", 0, "stretch_headroom must be in [0, 1)");
+  if (!(o.seam_goal_factor > 0 && o.seam_goal_factor <= 1)) throw UserError("flatten options", 0, "seam_goal_factor must be in (0, 1]");
+  if (!(o.seam_weight >= 0)) throw UserError("flatten options", 0, "seam_weight must be >= 0");
   FlattenResult res;
   const EdgeFaces ef(m);
+  const Limits final_lim{o.material.stretch_limit, std::max(o.material.stretch_limit, o.material.max_linf_stretch),
+                         o.material.name.empty() ? std::string("material") : o.material.name};
+  const double keep = 1 - o.stretch_headroom;
+  const Limits first_lim{1 + keep * (final_lim.l2 - 1), 1 + keep * (final_lim.linf - 1), final_lim.name + ", first pass"};
   std::deque<Work> queue;
   {
     std::vector<std::vector<std::uint32_t>> by_chart(static_cast<std::size_t>(k));
@@ -284,136 +302,139 @@ FlattenResult flatten(const Charts& charts, const FlattenOptions& o) {
     queue.push_front({w.source, std::move(halves[0])});
   };
 
-  while (!queue.empty()) {
-    Work w = std::move(queue.front());
-    queue.pop_front();
-    report_progress(o.progress, "flatten", 0.8 * static_cast<double>(faces_done) / total_faces);
-    const bool can_split = w.faces.size() >= 2 && res.splits.size() < o.max_splits;
-    ChartMesh cm = extract_chart(m, w.faces);
-    if (cm.components > 1) {
-      for (auto& piece : components(m, ef, w.faces)) queue.push_front({w.source, std::move(piece)});
-      continue;
-    }
-    if (!cm.is_disk()) {
-      if (can_split) {
-        split(std::move(w), 0, "not a disk: " + cm.why_not_disk());
+  // First pass: LSCM + ARAP per chart, split until valid under the first-pass limits.
+  auto process_queue = [&] {
+    while (!queue.empty()) {
+      Work w = std::move(queue.front());
+      queue.pop_front();
+      report_progress(o.progress, "flatten", 0.7 * std::min(1.0, static_cast<double>(faces_done) / total_faces));
+      const bool can_split = w.faces.size() >= 2 && res.splits.size() < o.max_splits;
+      ChartMesh cm = extract_chart(m, w.faces);
+      if (cm.components > 1) {
+        for (auto& piece : components(m, ef, w.faces)) queue.push_front({w.source, std::move(piece)});
         continue;
       }
-      res.warnings.push_back("chart " + std::to_string(w.source) + " piece of " + std::to_string(w.faces.size()) +
-                             " faces is not a disk (" + cm.why_not_disk() + ") and was left out");
-      continue;
-    }
-    CgalParamResult init = cgal_lscm(cm.vertices, cm.faces);
-    if (!init.ok) {
-      if (can_split) {
-        split(std::move(w), 0, init.error);
+      if (!cm.is_disk()) {
+        if (can_split) {
+          split(std::move(w), 0, "not a disk: " + cm.why_not_disk());
+          continue;
+        }
+        res.warnings.push_back("chart " + std::to_string(w.source) + " piece of " + std::to_string(w.faces.size()) +
+                               " faces is not a disk (" + cm.why_not_disk() + ") and was left out");
         continue;
       }
-      res.warnings.push_back("chart " + std::to_string(w.source) + ": " + init.error);
-      continue;
-    }
-    Flat f;
-    f.source = w.source;
-    f.chart = std::move(cm);
-    const auto& loop = f.chart.boundary_loops.front();
-    for (std::size_t i = 0; i < loop.size(); ++i) f.bedges.push_back({loop[i], loop[(i + 1) % loop.size()]});
-    f.raw = std::move(init.uv);
-    {  // LSCM's orientation and scale are arbitrary: make it positive and roughly true scale.
-      double a2 = 0, a3 = 0;
-      for (const Triangle& t : f.chart.faces) {
-        a2 += 0.5 * cross(f.raw[t[1]] - f.raw[t[0]], f.raw[t[2]] - f.raw[t[0]]);
-        a3 += 0.5 * norm(cross(f.chart.vertices[t[1]] - f.chart.vertices[t[0]], f.chart.vertices[t[2]] - f.chart.vertices[t[0]]));
+      CgalParamResult init = cgal_lscm(cm.vertices, cm.faces);
+      if (!init.ok) {
+        if (can_split) {
+          split(std::move(w), 0, init.error);
+          continue;
+        }
+        res.warnings.push_back("chart " + std::to_string(w.source) + ": " + init.error);
+        continue;
       }
-      const double s = a2 != 0 && a3 > 0 ? std::sqrt(a3 / std::abs(a2)) : 1;
-      for (Vec2& p : f.raw) p = Vec2{a2 < 0 ? -p.x : p.x, p.y} * s;
-    }
-    ArapOptions ao;
-    ao.boundary_weight = o.boundary_weight;
-    f.solver.emplace(f.chart.vertices, f.chart.faces, f.bedges, ao);
-    f.solver->run(f.raw, o.arap_iterations, o.arap_tolerance);
-    rescale_and_measure(f);
-    const std::string problem = problem_of(f, o.material);
-    if (!problem.empty() && can_split) {
-      std::size_t worst = f.dist.worst_triangle;
-      if (!f.simple.simple) worst = 0;  // overlap: cut anywhere between the overlapping parts
-      if (!f.simple.simple) {
-        // the face at the first overlapping boundary edge
-        const VertexIndex a = loop[f.simple.first_edge], b = loop[(f.simple.first_edge + 1) % loop.size()];
-        for (std::size_t t = 0; t < f.chart.faces.size(); ++t)
-          for (int c = 0; c < 3; ++c)
-            if (f.chart.faces[t][c] == a && f.chart.faces[t][(c + 1) % 3] == b) worst = t;
+      Flat f;
+      f.source = w.source;
+      f.chart = std::move(cm);
+      const auto& loop = f.chart.boundary_loops.front();
+      for (std::size_t i = 0; i < loop.size(); ++i) f.bedges.push_back({loop[i], loop[(i + 1) % loop.size()]});
+      f.raw = std::move(init.uv);
+      {  // LSCM's orientation and scale are arbitrary: make it positive and roughly true scale.
+        double a2 = 0, a3 = 0;
+        for (const Triangle& t : f.chart.faces) {
+          a2 += 0.5 * cross(f.raw[t[1]] - f.raw[t[0]], f.raw[t[2]] - f.raw[t[0]]);
+          a3 += 0.5 * norm(cross(f.chart.vertices[t[1]] - f.chart.vertices[t[0]], f.chart.vertices[t[2]] - f.chart.vertices[t[0]]));
+        }
+        const double s = a2 != 0 && a3 > 0 ? std::sqrt(a3 / std::abs(a2)) : 1;
+        for (Vec2& p : f.raw) p = Vec2{a2 < 0 ? -p.x : p.x, p.y} * s;
       }
-      split(std::move(w), worst, problem);
-      continue;
+      ArapOptions ao;
+      ao.boundary_weight = o.boundary_weight;
+      f.solver.emplace(f.chart.vertices, f.chart.faces, f.bedges, ao);
+      f.solver->run(f.raw, o.arap_iterations, o.arap_tolerance);
+      rescale_and_measure(f);
+      const std::string problem = problem_of(f, first_lim);
+      if (!problem.empty() && can_split) {
+        split(std::move(w), worst_face_of(f), problem);
+        continue;
+      }
+      faces_done += w.faces.size();
+      done.push_back(std::move(f));
     }
-    faces_done += w.faces.size();
-    done.push_back(std::move(f));
-  }
+  };
 
-  // Patches, neighbours, seams.
-  const std::size_t np = done.size();
-  res.face_patch.assign(m.num_faces(), -1);
-  for (std::size_t p = 0; p < np; ++p)
-    for (std::uint32_t f : done[p].chart.to_global_face) res.face_patch[f] = static_cast<int>(p);
-  std::vector<std::vector<int>> neighbor(np);
-  std::unordered_map<std::uint64_t, std::vector<std::pair<int, std::size_t>>> edge_sides;  // edge -> (patch, edge index)
-  for (std::size_t p = 0; p < np; ++p) {
-    const Flat& f = done[p];
-    neighbor[p].resize(f.bedges.size(), -1);
-    // the face owning each boundary edge
+  std::vector<std::vector<int>> neighbor, seam_of;
+  // Per patch, per boundary edge: the same mesh edge in the patch across ({−1, 0}: none).
+  std::vector<std::vector<std::pair<int, std::size_t>>> partner;
+  auto build_seams = [&] {
+    const std::size_t np = done.size();
+    res.seams.clear();
+    res.face_patch.assign(m.num_faces(), -1);
+    for (std::size_t p = 0; p < np; ++p)
+      for (std::uint32_t f : done[p].chart.to_global_face) res.face_patch[f] = static_cast<int>(p);
+    neighbor.assign(np, {});
+    partner.assign(np, {});
+    std::unordered_map<std::uint64_t, std::vector<std::pair<int, std::size_t>>> edge_sides;  // edge -> (patch, edge index)
     std::unordered_map<std::uint64_t, std::uint32_t> owner;
-    for (std::size_t t = 0; t < f.chart.faces.size(); ++t)
-      for (int c = 0; c < 3; ++c)
-        owner[edge_key(f.chart.faces[t][c], f.chart.faces[t][(c + 1) % 3])] = f.chart.to_global_face[t];
-    for (std::size_t e = 0; e < f.bedges.size(); ++e) {
-      const VertexIndex ga = f.chart.to_global_vertex[f.bedges[e][0]], gb = f.chart.to_global_vertex[f.bedges[e][1]];
-      const std::int64_t other = ef.other(ga, gb, owner[edge_key(f.bedges[e][0], f.bedges[e][1])]);
-      neighbor[p][e] = other < 0 ? -1 : res.face_patch[static_cast<std::size_t>(other)];
-      edge_sides[edge_key(ga, gb)].push_back({static_cast<int>(p), e});
-    }
-  }
-  std::vector<std::vector<int>> seam_of(np);
-  for (std::size_t p = 0; p < np; ++p) seam_of[p].assign(done[p].bedges.size(), -1);
-  for (std::size_t p = 0; p < np; ++p) {
-    const auto& nbr = neighbor[p];
-    const std::size_t n = nbr.size();
-    std::size_t start = 0;
-    for (std::size_t e = 0; e < n; ++e)
-      if (nbr[e] != nbr[(e + n - 1) % n]) {
-        start = e;
-        break;
+    for (std::size_t p = 0; p < np; ++p) {
+      const Flat& f = done[p];
+      neighbor[p].assign(f.bedges.size(), -1);
+      partner[p].assign(f.bedges.size(), {-1, 0});
+      owner.clear();
+      for (std::size_t t = 0; t < f.chart.faces.size(); ++t)
+        for (int c = 0; c < 3; ++c)
+          owner[edge_key(f.chart.faces[t][c], f.chart.faces[t][(c + 1) % 3])] = f.chart.to_global_face[t];
+      for (std::size_t e = 0; e < f.bedges.size(); ++e) {
+        const VertexIndex ga = f.chart.to_global_vertex[f.bedges[e][0]], gb = f.chart.to_global_vertex[f.bedges[e][1]];
+        const std::int64_t other = ef.other(ga, gb, owner[edge_key(f.bedges[e][0], f.bedges[e][1])]);
+        neighbor[p][e] = other < 0 ? -1 : res.face_patch[static_cast<std::size_t>(other)];
+        edge_sides[edge_key(ga, gb)].push_back({static_cast<int>(p), e});
       }
-    for (std::size_t c = 0; c < n;) {
-      const std::size_t e0 = (start + c) % n;
-      const int q = nbr[e0];
-      std::vector<std::size_t> run;
-      while (c < n && nbr[(start + c) % n] == q) run.push_back((start + c++) % n);
-      if (q <= static_cast<int>(p)) continue;  // border, or made from the other side
-      Seam s;
-      s.id = static_cast<int>(res.seams.size());
-      s.patch_a = static_cast<int>(p);
-      s.patch_b = q;
-      for (std::size_t e : run) {
-        const VertexIndex ga = done[p].chart.to_global_vertex[done[p].bedges[e][0]];
-        const VertexIndex gb = done[p].chart.to_global_vertex[done[p].bedges[e][1]];
-        std::size_t eb = 0;
-        bool found = false;
-        for (const auto& [pp, idx] : edge_sides[edge_key(ga, gb)])
-          if (pp == q) {
-            eb = idx;
-            found = true;
-          }
-        if (!found) continue;
-        s.edges.push_back({ga, gb});
-        s.edges_a.push_back(e);
-        s.edges_b.push_back(eb);
-        s.length_3d += norm(m.vertices[ga] - m.vertices[gb]);
-        seam_of[p][e] = s.id;
-        seam_of[static_cast<std::size_t>(q)][eb] = s.id;
-      }
-      if (!s.edges.empty()) res.seams.push_back(std::move(s));
     }
-  }
+    seam_of.assign(np, {});
+    for (std::size_t p = 0; p < np; ++p) seam_of[p].assign(done[p].bedges.size(), -1);
+    for (std::size_t p = 0; p < np; ++p) {
+      const auto& nbr = neighbor[p];
+      const std::size_t n = nbr.size();
+      std::size_t start = 0;
+      for (std::size_t e = 0; e < n; ++e)
+        if (nbr[e] != nbr[(e + n - 1) % n]) {
+          start = e;
+          break;
+        }
+      for (std::size_t c = 0; c < n;) {
+        const std::size_t e0 = (start + c) % n;
+        const int q = nbr[e0];
+        std::vector<std::size_t> run;
+        while (c < n && nbr[(start + c) % n] == q) run.push_back((start + c++) % n);
+        if (q <= static_cast<int>(p)) continue;  // border, or made from the other side
+        Seam s;
+        s.id = static_cast<int>(res.seams.size());
+        s.patch_a = static_cast<int>(p);
+        s.patch_b = q;
+        for (std::size_t e : run) {
+          const VertexIndex ga = done[p].chart.to_global_vertex[done[p].bedges[e][0]];
+          const VertexIndex gb = done[p].chart.to_global_vertex[done[p].bedges[e][1]];
+          std::size_t eb = 0;
+          bool found = false;
+          for (const auto& [pp, idx] : edge_sides[edge_key(ga, gb)])
+            if (pp == q) {
+              eb = idx;
+              found = true;
+            }
+          if (!found) continue;
+          s.edges.push_back({ga, gb});
+          s.edges_a.push_back(e);
+          s.edges_b.push_back(eb);
+          s.length_3d += norm(m.vertices[ga] - m.vertices[gb]);
+          seam_of[p][e] = s.id;
+          seam_of[static_cast<std::size_t>(q)][eb] = s.id;
+          partner[p][e] = {q, eb};
+          partner[static_cast<std::size_t>(q)][eb] = {static_cast<int>(p), e};
+        }
+        if (!s.edges.empty()) res.seams.push_back(std::move(s));
+      }
+    }
+  };
   auto edge_len = [&](std::size_t p, std::size_t e) {
     const Flat& f = done[p];
     return norm(f.uv[f.bedges[e][0]] - f.uv[f.bedges[e][1]]);
@@ -432,44 +453,77 @@ FlattenResult flatten(const Charts& charts, const FlattenOptions& o) {
     }
     return worst;
   };
-  // Seam matching: boundary edges of patches on a bad seam are pulled to the mean length
-  // of both sides, then the patch is re-solved (same factorization) and re-scaled.
-  std::vector<double> targets;
-  for (int round = 0; round < o.seam_rounds; ++round) {
-    report_progress(o.progress, "flatten", 0.8 + 0.2 * round / std::max(1, o.seam_rounds));
-    if (measure_seams() <= o.max_seam_mismatch) break;
-    std::vector<char> touched(np, 0);
-    for (const Seam& s : res.seams)
-      if (s.mismatch > o.max_seam_mismatch) touched[s.patch_a] = touched[s.patch_b] = 1;
-    // Targets from the lengths before this round, for every touched patch.
-    std::vector<std::vector<double>> all_targets(np);
-    for (std::size_t p = 0; p < np; ++p) {
-      if (!touched[p]) continue;
-      auto& t = all_targets[p];
-      t.resize(done[p].bedges.size());
-      for (std::size_t e = 0; e < t.size(); ++e) t[e] = edge_len(p, e);
+  // Seam phase: each patch touching a bad seam gets a second ARAP solver (own
+  // factorization) with a strong weight on its seam edges; every seam edge is pulled to
+  // the mean of its two sides' 2D lengths (so both sides converge to the same length), mesh
+  // border edges keep their current length with the ordinary weight. The scale is kept
+  // while the area stays within tolerance (re-scaling would undo the matched lengths).
+  const double seam_goal = o.seam_goal_factor * o.max_seam_mismatch;
+  auto seam_phase = [&] {
+    const std::size_t np = done.size();
+    for (int round = 0; round < o.seam_rounds; ++round) {
+      report_progress(o.progress, "flatten", 0.7 + 0.3 * round / std::max(1, o.seam_rounds));
+      if (measure_seams() <= seam_goal) break;
+      std::vector<char> touched(np, 0);
+      for (const Seam& s : res.seams)
+        if (s.mismatch > seam_goal) touched[s.patch_a] = touched[s.patch_b] = 1;
+      // Targets from the lengths before this round (true scale), for every touched patch.
+      std::vector<std::vector<double>> all_targets(np);
+      for (std::size_t p = 0; p < np; ++p) {
+        if (!touched[p]) continue;
+        auto& t = all_targets[p];
+        t.resize(done[p].bedges.size());
+        for (std::size_t e = 0; e < t.size(); ++e) {
+          const auto [q, eq] = partner[p][e];
+          t[e] = q < 0 ? edge_len(p, e) : 0.5 * (edge_len(p, e) + edge_len(static_cast<std::size_t>(q), eq));
+        }
+      }
+      for (std::size_t p = 0; p < np; ++p) {
+        if (!touched[p]) continue;
+        Flat& f = done[p];
+        if (!f.seam_solver) {
+          ArapOptions ao;
+          ao.edge_weights.assign(f.bedges.size(), o.seam_weight);
+          for (std::size_t e = 0; e < f.bedges.size(); ++e)
+            if (partner[p][e].first < 0) ao.edge_weights[e] = o.boundary_weight;
+          f.seam_solver.emplace(f.chart.vertices, f.chart.faces, f.bedges, ao);
+        }
+        for (double& t : all_targets[p]) t /= f.scale;  // back to the solver's (raw) scale
+        f.seam_solver->set_boundary_targets(all_targets[p]);
+        f.seam_solver->run(f.raw, o.seam_iterations, 0);
+        rescale_and_measure(f, 0.8 * o.area_tolerance);
+      }
+      ++res.seam_rounds;
     }
-    for (const Seam& s : res.seams) {
-      for (std::size_t i = 0; i < s.edges_a.size(); ++i) {
-        const double mean = 0.5 * (edge_len(static_cast<std::size_t>(s.patch_a), s.edges_a[i]) +
-                                   edge_len(static_cast<std::size_t>(s.patch_b), s.edges_b[i]));
-        if (touched[s.patch_a]) all_targets[s.patch_a][s.edges_a[i]] = mean;
-        if (touched[s.patch_b]) all_targets[s.patch_b][s.edges_b[i]] = mean;
+    res.max_length_mismatch = measure_seams();
+  };
+
+  process_queue();
+  for (int pass = 0;; ++pass) {
+    build_seams();
+    seam_phase();
+    if (pass >= o.revalidation_passes) break;
+    // Validate again against the material's own limits: split what went over.
+    std::vector<Flat> kept;
+    kept.reserve(done.size());
+    bool any = false;
+    for (Flat& f : done) {
+      const std::string problem = problem_of(f, final_lim);
+      if (!problem.empty() && f.chart.faces.size() >= 2 && res.splits.size() < o.max_splits) {
+        const std::size_t worst = worst_face_of(f);
+        faces_done -= f.chart.faces.size();
+        split(Work{f.source, f.chart.to_global_face}, worst, "after seam matching: " + problem);
+        ++res.revalidation_splits;
+        any = true;
+      } else {
+        kept.push_back(std::move(f));
       }
     }
-    for (std::size_t p = 0; p < np; ++p) {
-      if (!touched[p]) continue;
-      Flat& f = done[p];
-      for (double& t : all_targets[p]) t /= f.scale;  // back to the solver's (raw) scale
-      f.solver->set_boundary_targets(all_targets[p]);
-      f.solver->run(f.raw, o.seam_iterations, 0);
-      // Keep the scale while the area stays well within tolerance: re-scaling would undo
-      // the lengths just matched.
-      rescale_and_measure(f, 0.8 * o.area_tolerance);
-    }
-    res.seam_rounds = round + 1;
+    done = std::move(kept);
+    if (!any) break;
+    process_queue();
   }
-  res.max_length_mismatch = measure_seams();
+  const std::size_t np = done.size();
 
   // Final patches: orientation (grain to +y), origin at the min corner.
   const Vec3 grain3 = o.grain_direction;
@@ -535,7 +589,7 @@ FlattenResult flatten(const Charts& charts, const FlattenOptions& o) {
     pt.distortion = f.dist;
     pt.self_overlap = !f.simple.simple;
     pt.boundary_loops = f.chart.boundary_loops.size();
-    pt.problem = problem_of(f, o.material);
+    pt.problem = problem_of(f, final_lim);
     pt.valid = pt.problem.empty();
     if (!pt.valid) {
       ++res.invalid_patches;

@@ -7,7 +7,10 @@
 // allows is split in two through its worst region and both halves are flattened again,
 // until every patch is valid; each split is reported with the hard seam it proposes, so
 // segmentation can re-run with it. Then the two sides of every seam are brought to the
-// same 2D length (boundary edge lengths constrained to the mean of both sides).
+// same 2D length: a seam phase with its own factorization per patch and a strong weight on
+// seam edges pulls every seam edge on both sides to the mean of its two 2D lengths. The
+// patches are then validated again against the material; one that went over a limit is
+// split and re-flattened and the seams are matched again.
 #include <array>
 #include <cstdint>
 #include <string>
@@ -18,28 +21,32 @@
 #include "core/common/vec2.hpp"
 #include "core/flatten/charts.hpp"
 #include "core/flatten/distortion.hpp"
+#include "core/material/material.hpp"
 
 namespace coverit {
 
-/// How much a material may stretch to cover a curved surface (Sander stretch of the
-/// 2D→3D map, unitless; 1 = none).
-struct MaterialLimits {
-  std::string name = "felt";
-  double max_l2_stretch = 1.02;    ///< area-weighted mean over a patch
-  double max_linf_stretch = 1.25;  ///< anywhere on a patch
-};
-
-/// Presets: "felt", "fur", "leather", "paper". Throws UserError for other names.
-MaterialLimits material_limits(std::string_view name);
-
 struct FlattenOptions {
-  MaterialLimits material{};         ///< stretch limits; a patch above them is split
+  /// The cover material (core/material, e.g. find_material("felt")): a patch whose L2
+  /// stretch exceeds material.stretch_limit or whose L∞ stretch exceeds
+  /// material.max_linf_stretch is split. Material{} is a mild generic limit (1.05 / 1.25).
+  Material material{};
   int arap_iterations = 100;         ///< local/global ARAP iterations per chart (first pass)
   double arap_tolerance = 1e-9;      ///< relative energy decrease that stops ARAP early
   double boundary_weight = 4.0;      ///< weight of boundary edge-length terms in ARAP, unitless
+  /// First-pass stretch limits are 1 + (1 − headroom)·(limit − 1), unitless in [0, 1):
+  /// leaves room for the seam phase, which moves boundaries by up to half a seam's mismatch.
+  double stretch_headroom = 0.25;
   double max_seam_mismatch = 0.005;  ///< relative length difference of a seam's two sides allowed
-  int seam_rounds = 20;              ///< rounds of seam-length matching at most
-  int seam_iterations = 15;          ///< ARAP iterations per seam round
+  /// The seam phase aims below max_seam_mismatch by this factor, unitless (0, 1].
+  double seam_goal_factor = 0.5;
+  /// Seam phase: weight of seam edge-length terms (own factorization per patch),
+  /// unitless; mesh-border edges keep boundary_weight.
+  double seam_weight = 300.0;
+  int seam_rounds = 12;              ///< rounds of seam-length matching at most (per validation pass)
+  int seam_iterations = 20;          ///< ARAP iterations per seam round
+  /// Validation passes after the seam phase: a patch that went over the limits (or
+  /// flipped/overlapped) is split, re-flattened, and the seams are matched again.
+  int revalidation_passes = 6;
   double area_tolerance = 0.005;     ///< |2D area / 3D area − 1| allowed (after scaling it is ~0)
   std::size_t max_splits = 5000;     ///< safety cap on chart splits
   /// 3D direction of the material's grain (nap of fur, run of felt): each patch is
@@ -102,7 +109,8 @@ struct FlattenResult {
   std::size_t flipped_triangles = 0;       ///< over all patches
   std::size_t self_overlapping = 0;        ///< patches whose outline is not simple
   std::size_t invalid_patches = 0;         ///< patches left invalid (could not split further)
-  int seam_rounds = 0;                     ///< seam-matching rounds done
+  int seam_rounds = 0;                     ///< seam-matching rounds done (all passes)
+  int revalidation_splits = 0;             ///< patches split after a seam phase went over the limits
   std::vector<std::string> warnings;
 };
 

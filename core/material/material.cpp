@@ -29,6 +29,39 @@ std::string to_string(Grain g) {
   return "none";
 }
 
+std::optional<std::vector<double>> parse_rotations(std::string_view s) {
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
+  if (s == "any") return std::vector<double>{};
+  std::vector<double> out;
+  while (true) {
+    const std::size_t comma = s.find(',');
+    std::string_view item = s.substr(0, comma);
+    while (!item.empty() && std::isspace(static_cast<unsigned char>(item.front()))) item.remove_prefix(1);
+    while (!item.empty() && std::isspace(static_cast<unsigned char>(item.back()))) item.remove_suffix(1);
+    double v = 0;
+    const auto r = std::from_chars(item.data(), item.data() + item.size(), v);
+    if (item.empty() || r.ec != std::errc() || r.ptr != item.data() + item.size() || !(v >= 0 && v < 360))
+      return std::nullopt;
+    if (std::find(out.begin(), out.end(), v) != out.end()) return std::nullopt;  // repeated
+    out.push_back(v);
+    if (comma == std::string_view::npos) break;
+    s.remove_prefix(comma + 1);
+  }
+  return out;
+}
+
+std::string rotations_to_string(const std::vector<double>& r) {
+  if (r.empty()) return "any";
+  std::string out;
+  for (double v : r) {
+    char buf[32];
+    const auto res = std::to_chars(buf, buf + sizeof buf, v);
+    out += (out.empty() ? "" : ",") + std::string(buf, res.ptr);
+  }
+  return out;
+}
+
 namespace {
 
 std::string trimmed(const char* s) {
@@ -80,6 +113,15 @@ Material parse_material_xml(std::string_view xml, const std::string& file) {
       m.dev_tolerance = parse_number(e, file, 1e-6, 1.0);
     } else if (n == "stretch_limit") {
       m.stretch_limit = parse_number(e, file, 1.0, 2.0);
+    } else if (n == "max_linf_stretch") {
+      m.max_linf_stretch = parse_number(e, file, 1.0, 3.0);
+    } else if (n == "seam_allowance_mm") {
+      m.seam_allowance_mm = parse_number(e, file, 0.0, 50.0);
+    } else if (n == "grain_rotations_deg") {
+      const std::string t = trimmed(e->GetText());
+      const auto r = parse_rotations(t);
+      if (!r) throw UserError(file, line, "<grain_rotations_deg>: '" + t + "' is not 'any' or a list like 0,180 (each in [0, 360), no repeats)");
+      m.grain_rotations_deg = *r;
     } else if (n == "thickness_mm") {
       m.thickness_mm = parse_number(e, file, 0.0, 50.0);
     } else if (n == "grain") {
@@ -96,8 +138,11 @@ Material parse_material_xml(std::string_view xml, const std::string& file) {
       throw UserError(file, line, "unknown element <" + n + "> in <material>");
     }
   }
-  for (const char* req : {"developability_tolerance", "stretch_limit", "thickness_mm", "grain", "one_sided"})
+  for (const char* req : {"developability_tolerance", "stretch_limit", "max_linf_stretch", "thickness_mm", "grain",
+                          "one_sided", "seam_allowance_mm", "grain_rotations_deg"})
     if (!seen.count(req)) throw UserError(file, root->GetLineNum(), std::string("<material>: <") + req + "> is missing");
+  if (m.max_linf_stretch < m.stretch_limit)
+    throw UserError(file, root->GetLineNum(), "<max_linf_stretch> must be >= <stretch_limit> (L∞ stretch is never below L2)");
   return m;
 }
 
@@ -145,6 +190,8 @@ Material apply_overrides(Material m, const MaterialOverrides& o, const std::stri
   if (o.dev_tolerance) check(*o.dev_tolerance, 1e-6, 1.0, "dev_tolerance"), m.dev_tolerance = *o.dev_tolerance;
   if (o.stretch_limit) check(*o.stretch_limit, 1.0, 2.0, "stretch_limit"), m.stretch_limit = *o.stretch_limit;
   if (o.thickness_mm) check(*o.thickness_mm, 0.0, 50.0, "thickness_mm"), m.thickness_mm = *o.thickness_mm;
+  if (o.max_linf_stretch) check(*o.max_linf_stretch, 1.0, 3.0, "max_linf_stretch"), m.max_linf_stretch = *o.max_linf_stretch;
+  if (o.seam_allowance_mm) check(*o.seam_allowance_mm, 0.0, 50.0, "seam_allowance_mm"), m.seam_allowance_mm = *o.seam_allowance_mm;
   if (o.grain) m.grain = *o.grain;
   if (o.one_sided) m.one_sided = *o.one_sided;
   return m;

@@ -24,13 +24,33 @@ struct Material {
   std::string description;
   /// Largest F_dev = (N·n_f − cos θ)² a face may have against its chart's cone, unitless.
   double dev_tolerance = 0.01;
-  /// Largest area-weighted L2 stretch of a flattened patch the material forgives (1 = none).
+  /// Largest area-weighted Sander L2 stretch of a flattened patch the material forgives
+  /// (1 = none): THE L2 limit of flattening (a patch above it is split). Unitless, [1, 2].
   double stretch_limit = 1.05;
+  /// Largest Sander L∞ stretch anywhere on a flattened patch (1/σmin of 3D→2D), unitless,
+  /// [1, 3]; ≥ stretch_limit.
+  double max_linf_stretch = 1.25;
   double thickness_mm = 1.0;  ///< mm
   Grain grain = Grain::None;
-  bool one_sided = false;     ///< has a right side (printed paper, vinyl, fur)
+  bool one_sided = false;     ///< has a right side (printed paper, vinyl, fur): patches may not be mirrored
+  /// Default seam allowance (glue or sewing flap) added around each patch, mm, [0, 50].
+  double seam_allowance_mm = 0.0;
+  /// Rotations nesting may give a patch, degrees in [0, 360), relative to its grain
+  /// direction; empty = any rotation (no grain). E.g. {0, 180} for woven grain, {0} for nap.
+  std::vector<double> grain_rotations_deg;
   std::string file;           ///< where it was read from ("" when built in code)
+
+  /// Same as stretch_limit (the name flattening uses).
+  double max_l2_stretch() const { return stretch_limit; }
+  /// Mirror images (cutting a patch from the back of the material) are allowed.
+  bool mirror_allowed() const { return !one_sided; }
+  /// Any rotation is allowed when nesting.
+  bool any_rotation() const { return grain_rotations_deg.empty(); }
 };
+/// "any" → {}; "0,180" → {0, 180}. nullopt when malformed or out of [0, 360).
+std::optional<std::vector<double>> parse_rotations(std::string_view s);
+/// {} → "any"; {0, 180} → "0,180".
+std::string rotations_to_string(const std::vector<double>& r);
 
 /// Parses the XML of one preset; `file` names it in errors.
 Material parse_material_xml(std::string_view xml, const std::string& file);
@@ -52,7 +72,12 @@ struct MaterialOverrides {
   std::optional<double> thickness_mm;
   std::optional<Grain> grain;
   std::optional<bool> one_sided;
-  bool empty() const { return !dev_tolerance && !stretch_limit && !thickness_mm && !grain && !one_sided; }
+  std::optional<double> max_linf_stretch;
+  std::optional<double> seam_allowance_mm;
+  bool empty() const {
+    return !dev_tolerance && !stretch_limit && !thickness_mm && !grain && !one_sided && !max_linf_stretch &&
+           !seam_allowance_mm;
+  }
 };
 /// Applies and checks the overrides (UserError naming `source` and the field).
 Material apply_overrides(Material m, const MaterialOverrides& o, const std::string& source);

@@ -2,3 +2,5 @@ coverit_add_test(test_cli_coverit coverit_cli_test.cpp nlohmann_json::nlohmann_j
 add_dependencies(test_cli_coverit coverit coveritd coverit-sim)
 coverit_add_test(test_cli_print_commands print_commands_test.cpp nlohmann_json::nlohmann_json)
 add_dependencies(test_cli_print_commands coverit)
+coverit_add_test(test_cli_flatten_command flatten_command_test.cpp nlohmann_json::nlohmann_json)
+add_dependencies(test_cli_flatten_command coverit)

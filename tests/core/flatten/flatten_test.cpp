@@ -10,6 +10,7 @@
 #include "core/flatten/charts.hpp"
 #include "core/flatten/flatten.hpp"
 #include "core/flatten/outline.hpp"
+#include "core/material/material.hpp"
 #include "tests/support/standin_charts.hpp"
 #include "tests/support/test_support.hpp"
 
@@ -73,8 +74,8 @@ TEST(Flatten, ConeIsDevelopable) {
 TEST(Flatten, HemisphereHasNoFlipsAndKeepsArea) {
   const Mesh m = standin::hemisphere(30, 48, 16);
   FlattenOptions o;
-  o.material = material_limits("fur");
-  o.material.max_l2_stretch = 10;  // no split: one patch for a whole hemisphere
+  o.material = find_material("fur");
+  o.material.stretch_limit = 10;  // no split: one patch for a whole hemisphere
   o.material.max_linf_stretch = 10;
   const FlattenResult r = flatten({m, std::vector<int>(m.num_faces(), 0)}, o);
   ASSERT_EQ(r.patches.size(), 1u);
@@ -87,7 +88,9 @@ TEST(Flatten, HemisphereHasNoFlipsAndKeepsArea) {
 
 TEST(Flatten, HemisphereSplitsUntilFeltLimits) {
   const Mesh m = standin::hemisphere(30, 48, 16);
-  const FlattenResult r = flatten({m, std::vector<int>(m.num_faces(), 0)});
+  FlattenOptions o;
+  o.material = find_material("felt");
+  const FlattenResult r = flatten({m, std::vector<int>(m.num_faces(), 0)}, o);
   EXPECT_GE(r.splits.size(), 1u);
   for (const Patch& p : r.patches) {
     EXPECT_TRUE(p.valid) << p.problem;
@@ -167,5 +170,26 @@ TEST(Flatten, BadInputsAreUserErrors) {
   std::vector<int> ids(m.num_faces(), 0);
   ids[3] = -1;
   EXPECT_THROW(flatten({m, ids}), UserError);
-  EXPECT_THROW(material_limits("glass"), UserError);
+  EXPECT_THROW(find_material("glass"), UserError);
+  FlattenOptions o;
+  o.stretch_headroom = 1.5;
+  EXPECT_THROW(flatten({m, std::vector<int>(m.num_faces(), 0)}, o), UserError);
+}
+
+// Paper: the seam phase moves boundaries, so patches are validated again after it; every
+// patch must end within paper's L∞ limit with seams still matched.
+TEST(Flatten, PaperLimitsHoldAfterSeamMatching) {
+  const Mesh m = standin::sphere(25, 48, 24);
+  FlattenOptions o;
+  o.material = find_material("paper");
+  const FlattenResult r = flatten({m, standin::sphere_octants(m)}, o);
+  EXPECT_GT(r.patches.size(), 8u);
+  for (const Patch& p : r.patches) {
+    EXPECT_TRUE(p.valid) << p.problem;
+    EXPECT_LE(p.distortion.linf_stretch, o.material.max_linf_stretch);
+    EXPECT_NEAR(p.distortion.area_ratio, 1.0, 0.005);
+  }
+  EXPECT_LE(r.max_length_mismatch, 0.005);
+  EXPECT_EQ(r.flipped_triangles, 0u);
+  EXPECT_EQ(r.self_overlapping, 0u);
 }

@@ -40,15 +40,18 @@ TEST(Material, UnknownElementIsAnErrorWithFileAndLine) {
 TEST(Material, BadValuesAndMissingFieldsAreErrors) {
   const std::string head = "<material name=\"x\">\n";
   const std::string ok_rest =
-      "<stretch_limit>1.02</stretch_limit><thickness_mm>1</thickness_mm><grain>none</grain>"
-      "<one_sided>false</one_sided></material>";
+      "<stretch_limit>1.02</stretch_limit><max_linf_stretch>1.2</max_linf_stretch><thickness_mm>1</thickness_mm>"
+      "<grain>none</grain><one_sided>false</one_sided><seam_allowance_mm>0</seam_allowance_mm>"
+      "<grain_rotations_deg>any</grain_rotations_deg></material>";
   EXPECT_NO_THROW(parse_material_xml(head + "<developability_tolerance>0.01</developability_tolerance>" + ok_rest, "a"));
   EXPECT_THROW(parse_material_xml(head + "<developability_tolerance>abc</developability_tolerance>" + ok_rest, "a"),
                UserError);
   EXPECT_THROW(parse_material_xml(head + ok_rest, "a"), UserError);  // tolerance missing
   EXPECT_THROW(parse_material_xml(head + "<developability_tolerance>0.01</developability_tolerance>"
-                                  "<stretch_limit>1.02</stretch_limit><thickness_mm>1</thickness_mm>"
-                                  "<grain>diagonal</grain><one_sided>false</one_sided></material>", "a"),
+                                  "<stretch_limit>1.02</stretch_limit><max_linf_stretch>1.2</max_linf_stretch>"
+                                  "<thickness_mm>1</thickness_mm><grain>diagonal</grain><one_sided>false</one_sided>"
+                                  "<seam_allowance_mm>0</seam_allowance_mm><grain_rotations_deg>any</grain_rotations_deg>"
+                                  "</material>", "a"),
                UserError);
   EXPECT_THROW(parse_material_xml("<materials/>", "a"), UserError);
   EXPECT_THROW(find_material("unobtainium"), UserError);
