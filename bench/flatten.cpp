@@ -41,6 +41,7 @@ struct Stats {
   double worst_l2 = 0, mean_l2 = 0, worst_linf = 0, mean_linf = 0, worst_seam = 0, ms = 0;
   std::size_t charts_over_l2 = 0;  // charts with L2 > 1.02
   std::size_t worse_than_lscm = 0;  // ours only: patches with L2 above plain LSCM's on the same patch
+  double worst_excess = 0;          // ours only: largest (our L2 − LSCM's L2) on such a patch
   std::vector<double> l2;           // per chart
 };
 
@@ -125,15 +126,20 @@ void run_set(const Mesh& m, const std::string& name, const std::string& kind, co
   }
   const Stats lscm = baseline(m, r, false);
   for (std::size_t i = 0; i < ours.l2.size() && i < lscm.l2.size(); ++i)
-    if (ours.l2[i] > lscm.l2[i]) ++ours.worse_than_lscm;
+    if (ours.l2[i] > lscm.l2[i]) {
+      ++ours.worse_than_lscm;
+      ours.worst_excess = std::max(ours.worst_excess, ours.l2[i] - lscm.l2[i]);
+    }
   row(name.c_str(), label.c_str(), ours, r.splits.size());
   std::printf("%-13s %-14s (input charts %d, splits after seams %d, seam rounds %d)\n", name.c_str(), "", k,
               r.revalidation_splits, r.seam_rounds);
   row(name.c_str(), (kind + "/cgal-lscm").c_str(), lscm, 0);
   const Stats arap = baseline(m, r, true);
   row(name.c_str(), (kind + "/cgal-arap").c_str(), arap, 0);
-  std::printf("%-13s ratios: mean L2 ours/lscm %.4f, ours/arap %.4f; time ours/cgal-arap %.3f\n", name.c_str(),
-              ours.mean_l2 / lscm.mean_l2, ours.mean_l2 / arap.mean_l2, ours.ms / arap.ms);
+  std::printf("%-13s ratios: mean L2 ours/lscm %.4f, ours/arap %.4f; time ours/cgal-arap %.3f; worst L2 excess over "
+              "lscm on one patch %.5f\n",
+              name.c_str(), ours.mean_l2 / lscm.mean_l2, ours.mean_l2 / arap.mean_l2, ours.ms / arap.ms,
+              ours.worst_excess);
 }
 
 }  // namespace
