@@ -193,3 +193,20 @@ TEST(Flatten, PaperLimitsHoldAfterSeamMatching) {
   EXPECT_EQ(r.flipped_triangles, 0u);
   EXPECT_EQ(r.self_overlapping, 0u);
 }
+
+// Without headroom the seam phase pushes some paper patches over L∞ 1.01: they are split
+// after it and matched again, and every patch still ends valid.
+TEST(Flatten, PatchesOverTheLimitAfterSeamsAreSplitAgain) {
+  const Mesh m = standin::sphere(25, 48, 24);
+  FlattenOptions o;
+  o.material = find_material("paper");
+  o.stretch_headroom = 0;
+  const FlattenResult r = flatten({m, standin::sphere_octants(m)}, o);
+  EXPECT_GE(r.revalidation_splits, 1);  // 8 today
+  for (const Patch& p : r.patches) {
+    EXPECT_TRUE(p.valid) << p.problem;
+    EXPECT_LE(p.distortion.linf_stretch, o.material.max_linf_stretch);
+  }
+  EXPECT_EQ(r.invalid_patches, 0u);
+  EXPECT_LE(r.max_length_mismatch, 0.005);
+}
