@@ -25,19 +25,6 @@ struct GuideArgs {
   MeshInputOptions mesh;
 };
 
-// Flattening limits for a material preset: flatten's own preset when it has one, else
-// the material file's stretch limit.
-MaterialLimits limits_for(const Material& mat) {
-  try {
-    return material_limits(mat.name);
-  } catch (const UserError&) {
-    MaterialLimits l;
-    l.name = mat.name;
-    l.max_l2_stretch = mat.stretch_limit;
-    return l;
-  }
-}
-
 void run_guide(const GuideArgs& a, const GlobalOptions& g) {
   const auto t0 = std::chrono::steady_clock::now();
   if (a.seconds_per_patch <= 0) throw UserError("--seconds-per-patch", 0, "must be > 0");
@@ -48,7 +35,7 @@ void run_guide(const GuideArgs& a, const GlobalOptions& g) {
   const SegmentResult seg = segment(ctx, {}, segment_options_for(mat));
   Charts charts{mesh, std::vector<int>(seg.chart_of_face.begin(), seg.chart_of_face.end())};
   FlattenOptions fo;
-  fo.material = limits_for(mat);
+  fo.material = mat;
   const FlattenResult flat = flatten(charts, fo);
   const Guide guide = make_guide(mesh, flat);
   GuideFileOptions go;

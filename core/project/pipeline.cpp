@@ -14,19 +14,6 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// The flattening limits of a material. Flattening has its own presets for the
-// materials it was tuned on; the others take the material's stretch limit.
-MaterialLimits flatten_limits(const Material& m) {
-  MaterialLimits l;
-  try {
-    l = material_limits(m.name);
-  } catch (const UserError&) {
-    l.name = m.name;
-    l.max_l2_stretch = m.stretch_limit;
-  }
-  return l;
-}
-
 void check(const CoverOptions& o) {
   if (!(o.glue_mm >= 0) || !std::isfinite(o.glue_mm)) throw UserError("cover options", 0, "glue_mm must be ≥ 0 mm");
   if (!(o.allowance_mm >= 0) || !std::isfinite(o.allowance_mm))
@@ -68,7 +55,7 @@ CoverResult run_cover(const Mesh& mesh, const Project& project, const CoverOptio
   std::vector<int> face_chart(r.segmentation.chart_of_face.begin(), r.segmentation.chart_of_face.end());
   const Charts charts{mesh, std::move(face_chart)};
   FlattenOptions fo;
-  fo.material = flatten_limits(r.material);
+  fo.material = r.material;
   fo.progress = o.progress;
   r.flattening = flatten(charts, fo);
   r.timings.flatten_ms = ms_since(t);

@@ -80,7 +80,9 @@ SegmentOptions segment_options_for(const Material& m, SegmentOptions base) {
   base.dev_tolerance = m.dev_tolerance;
   // Half of what the material forgives goes to the chart budget under plain LSCM; the
   // rest is left for the pipeline (ARAP, seam allowance, sewing).
-  base.max_chart_stretch = 1.0 + 0.5 * std::max(0.0, m.stretch_limit - 1.0);
+  // Plain LSCM of a chart may stretch a little more than the material forgives: the
+  // flattening's ARAP refinement takes it below (felt: 1.02 → charts up to 1.025).
+  base.max_chart_stretch = 1.0 + 1.25 * std::max(0.0, m.stretch_limit - 1.0);
   return base;
 }
 

@@ -4,3 +4,5 @@ coverit_add_test(test_cli_print_commands print_commands_test.cpp nlohmann_json::
 add_dependencies(test_cli_print_commands coverit)
 coverit_add_test(test_cli_cover_command cover_command_test.cpp nlohmann_json::nlohmann_json)
 add_dependencies(test_cli_cover_command coverit)
+coverit_add_test(test_cli_flatten_command flatten_command_test.cpp nlohmann_json::nlohmann_json)
+add_dependencies(test_cli_flatten_command coverit)
