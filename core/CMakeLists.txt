@@ -9,3 +9,4 @@ coverit_configure_target(coverit_core)
 
 add_subdirectory(common)
 add_subdirectory(mesh)
+add_subdirectory(nest)

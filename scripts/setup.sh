@@ -14,6 +14,7 @@ APT_PACKAGES=(
   nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev
   libcgal-demo
+  libpolyclipping-dev
 )
 # Node.js and npm fetch the npm test meshes (and later build the web UI); take Debian's
 # only where the machine has none.

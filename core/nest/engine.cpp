@@ -1,0 +1,809 @@
+// The nesting engine: shapes on an integer grid, no-fit polygons (Clipper Minkowski
+// sums), bottom-left fill, and the strip-shrinking overlap-minimisation search.
+//
+// The search follows the public state of the art for irregular strip packing (guided
+// local search for overlap minimisation, as in Umetani et al. 2009, Imamichi et al.
+// 2009, Egeblad et al. 2007 and Gardeyn & Wauters 2024): from a feasible layout, shrink
+// the strip, push the parts beyond the cut inside, then repeatedly move each overlapping
+// part to the position of least weighted overlap among positions sampled over the whole
+// strip and around the part (refined by coordinate descent), raising the weights of the
+// pairs that keep overlapping, until no overlap is left (success: shrink again) or the
+// search stalls (failure: back to the last feasible layout, shrink by less).
+#include "core/nest/engine.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+#include <sstream>
+
+#include "core/common/error.hpp"
+
+namespace coverit::nest::detail {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+double norm_angle(double a) {
+  double r = std::fmod(a, 360.0);
+  if (r < 0) r += 360.0;
+  if (r >= 360.0 - 1e-9) r = 0;
+  return r;
+}
+
+bool near_multiple(double a, double step) {
+  const double q = a / step;
+  return std::abs(q - std::round(q)) < 1e-7;
+}
+
+// cos/sin exact for multiples of 90 degrees.
+void cos_sin(double deg, double& c, double& s) {
+  const double a = norm_angle(deg);
+  if (a == 0) { c = 1; s = 0; return; }
+  if (std::abs(a - 90) < 1e-12) { c = 0; s = 1; return; }
+  if (std::abs(a - 180) < 1e-12) { c = -1; s = 0; return; }
+  if (std::abs(a - 270) < 1e-12) { c = 0; s = -1; return; }
+  c = std::cos(a * kPi / 180);
+  s = std::sin(a * kPi / 180);
+}
+
+void bbox(const Path& p, cInt& x0, cInt& y0, cInt& x1, cInt& y1) {
+  x0 = y0 = std::numeric_limits<cInt>::max();
+  x1 = y1 = std::numeric_limits<cInt>::min();
+  for (const IntPoint& q : p) {
+    x0 = std::min(x0, q.X); x1 = std::max(x1, q.X);
+    y0 = std::min(y0, q.Y); y1 = std::max(y1, q.Y);
+  }
+}
+
+// Small deterministic generator helpers (independent of the standard library's
+// distributions, which differ between implementations).
+struct Rng {
+  std::mt19937_64 g;
+  explicit Rng(std::uint64_t seed) : g(seed * 0x9E3779B97F4A7C15ULL + 12345) {}
+  std::uint64_t next() { return g(); }
+  /// Uniform in [lo, hi].
+  cInt range(cInt lo, cInt hi) {
+    if (hi <= lo) return lo;
+    const std::uint64_t span = static_cast<std::uint64_t>(hi - lo) + 1;
+    return lo + static_cast<cInt>(next() % span);
+  }
+  std::size_t index(std::size_t n) { return static_cast<std::size_t>(next() % n); }
+  double unit() { return static_cast<double>(next() >> 11) * (1.0 / 9007199254740992.0); }
+};
+
+}  // namespace
+
+// ---- orientations and geometry ------------------------------------------------------
+
+std::vector<Orientation> allowed_orientations(const Item& item, Grain grain, double continuous_step_deg) {
+  std::vector<double> angles;
+  switch (item.rotations.kind) {
+    case RotationKind::List: angles = item.rotations.angles_deg; break;
+    case RotationKind::Step: {
+      const double s = item.rotations.step_deg;
+      if (!(s > 0) || !std::isfinite(s)) throw UserError("item " + item.id + ": rotation step must be > 0 degrees");
+      for (double a = 0; a < 360.0 - 1e-9; a += s) angles.push_back(a);
+      break;
+    }
+    case RotationKind::Continuous: {
+      const double s = continuous_step_deg > 0 ? continuous_step_deg : 15;
+      for (double a = 0; a < 360.0 - 1e-9; a += s) angles.push_back(a);
+      if (grain == Grain::Along) angles.push_back(180);
+      break;
+    }
+  }
+  std::vector<double> kept;
+  for (double a : angles) {
+    if (!std::isfinite(a)) throw UserError("item " + item.id + ": rotation angle is not a number");
+    const double n = norm_angle(a);
+    if (grain == Grain::Along && !(std::abs(n) < 1e-7 || std::abs(n - 180) < 1e-7)) continue;
+    bool dup = false;
+    for (double k : kept) dup = dup || std::abs(k - n) < 1e-9;
+    if (!dup) kept.push_back(n);
+  }
+  if (kept.empty()) {
+    throw UserError("item " + item.id +
+                    (grain == Grain::Along ? ": none of its allowed rotations is 0 or 180 degrees to the grain"
+                                           : ": no allowed rotation"));
+  }
+  std::vector<Orientation> out;
+  for (double a : kept) out.push_back({a, false});
+  if (item.mirror) {
+    for (double a : kept) out.push_back({a, true});
+  }
+  return out;
+}
+
+bool orientation_allowed(const Item& item, Grain grain, double rotation_deg, bool mirrored) {
+  if (!std::isfinite(rotation_deg)) return false;
+  if (mirrored && !item.mirror) return false;
+  const double n = norm_angle(rotation_deg);
+  const double tol = 1e-6;
+  if (grain == Grain::Along && !(std::abs(n) < tol || std::abs(n - 180) < tol || std::abs(n - 360) < tol)) return false;
+  switch (item.rotations.kind) {
+    case RotationKind::Continuous: return true;
+    case RotationKind::Step: return near_multiple(n, item.rotations.step_deg) || std::abs(n - 360) < tol;
+    case RotationKind::List:
+      for (double a : item.rotations.angles_deg) {
+        const double d = std::abs(norm_angle(a) - n);
+        if (d < tol || std::abs(d - 360) < tol) return true;
+      }
+      return false;
+  }
+  return false;
+}
+
+Polygon transform(const Polygon& p, double rotation_deg, bool mirrored, Point t) {
+  double c, s;
+  cos_sin(rotation_deg, c, s);
+  Polygon out;
+  out.reserve(p.size());
+  for (Point q : p) {
+    const double x = mirrored ? -q.x : q.x;
+    out.push_back({c * x - s * q.y + t.x, s * x + c * q.y + t.y});
+  }
+  if (mirrored) std::reverse(out.begin(), out.end());  // keep the orientation
+  return out;
+}
+
+Path to_path(const Polygon& p, double scale) {
+  Path out;
+  out.reserve(p.size());
+  for (Point q : p) {
+    const IntPoint ip{static_cast<cInt>(std::llround(q.x * scale)), static_cast<cInt>(std::llround(q.y * scale))};
+    if (!out.empty() && out.back() == ip) continue;
+    out.push_back(ip);
+  }
+  while (out.size() > 1 && out.front() == out.back()) out.pop_back();
+  if (out.size() >= 3 && !ClipperLib::Orientation(out)) ClipperLib::ReversePath(out);
+  return out;
+}
+
+Path offset_path(const Path& p, double delta) {
+  if (delta == 0 || p.size() < 3) return p;
+  const double arc_tol = 0.25;
+  ClipperLib::ClipperOffset co(2.0, arc_tol);
+  co.AddPath(p, ClipperLib::jtRound, ClipperLib::etClosedPolygon);
+  Paths out;
+  // Round joins put their vertices on the arc, chords inside it: grow by the arc
+  // tolerance too so that the offset always contains the true one.
+  co.Execute(out, delta > 0 ? delta + arc_tol : delta);
+  Path best;
+  double best_area = 0;
+  for (Path& q : out) {
+    const double a = std::abs(ClipperLib::Area(q));
+    if (a > best_area) { best_area = a; best = std::move(q); }
+  }
+  if (best.size() >= 3 && !ClipperLib::Orientation(best)) ClipperLib::ReversePath(best);
+  return best;
+}
+
+double path_area(const Paths& p) {
+  double a = 0;
+  for (const Path& q : p) a += ClipperLib::Area(q);
+  return a;
+}
+
+// ---- Engine ------------------------------------------------------------------------
+
+Engine::Engine(const Problem& problem, const NestOptions& options)
+    : problem_(problem), continuous_step_deg_(options.continuous_step_deg) {
+  const Container& c = problem.container;
+  if (!(c.width_mm > 0) || !std::isfinite(c.width_mm)) throw UserError("container width must be > 0 mm");
+  if (c.sheet_length_mm && (!(*c.sheet_length_mm > 0) || !std::isfinite(*c.sheet_length_mm)))
+    throw UserError("sheet length must be > 0 mm");
+  if (!(problem.spacing_mm >= 0) || !std::isfinite(problem.spacing_mm)) throw UserError("spacing must be >= 0 mm");
+  if (!(problem.margin_mm >= 0) || !std::isfinite(problem.margin_mm)) throw UserError("margin must be >= 0 mm");
+  if (2 * problem.margin_mm >= c.width_mm) throw UserError("margin leaves no room across the container width");
+  if (problem.items.empty()) throw UserError("no items to nest");
+
+  cleaned.reserve(problem.items.size());
+  double length_mm = 2 * problem.margin_mm + c.width_mm;
+  for (const Item& it : problem.items) {
+    cleaned.push_back(clean_polygon(it.shape, "item " + it.id));
+    {
+      std::size_t n_in = it.shape.size();
+      if (n_in > 1 && it.shape.front() == it.shape.back()) --n_in;
+      if (cleaned.back().size() != n_in)
+        notes.push_back("item " + it.id + ": outline cleaned (" + std::to_string(n_in - cleaned.back().size()) +
+                        " points dropped)");
+    }
+    double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+    for (Point q : cleaned.back()) {
+      x0 = std::min(x0, q.x); x1 = std::max(x1, q.x);
+      y0 = std::min(y0, q.y); y1 = std::max(y1, q.y);
+    }
+    const double ext = std::max(x1 - x0, y1 - y0) + problem.spacing_mm;
+    length_mm += ext * static_cast<double>(std::max<std::size_t>(it.demand, 1));
+  }
+  if (c.sheet_length_mm) length_mm = *c.sheet_length_mm;
+  // Max coordinate magnitude: the strip length bound plus item offsets from their origin.
+  double max_abs = length_mm + c.width_mm;
+  for (const Polygon& p : cleaned)
+    for (Point q : p) max_abs = std::max(max_abs, length_mm + std::abs(q.x) + std::abs(q.y));
+  scale = kUnitsPerWidth / c.width_mm;
+  if (max_abs * scale > kMaxCoordinate) scale = kMaxCoordinate / max_abs;
+  width = static_cast<cInt>(std::llround(c.width_mm * scale));
+  margin = static_cast<cInt>(std::ceil(problem.margin_mm * scale));
+  max_length = static_cast<cInt>(std::floor(length_mm * scale));
+
+  item_shapes.resize(problem.items.size());
+  for (std::uint32_t i = 0; i < problem.items.size(); ++i) {
+    const Item& it = problem.items[i];
+    for (const Orientation& o : allowed_orientations(it, problem.grain, continuous_step_deg_)) {
+      const std::uint32_t k = add_shape(i, o);
+      cInt x0, x1, y0, y1;
+      if (ifr(k, max_length, x0, x1, y0, y1)) item_shapes[i].push_back(k);
+    }
+    if (item_shapes[i].empty()) {
+      double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+      for (Point q : cleaned[i]) {
+        x0 = std::min(x0, q.x); x1 = std::max(x1, q.x);
+        y0 = std::min(y0, q.y); y1 = std::max(y1, q.y);
+      }
+      std::ostringstream m;
+      m << "item " << it.id << " (" << (x1 - x0) << " x " << (y1 - y0) << " mm) is larger than the "
+        << (c.sheet_length_mm ? "sheet" : "strip width") << " minus the margin in every allowed rotation";
+      throw UserError(m.str());
+    }
+  }
+}
+
+Engine::~Engine() {
+  for (auto& p : cache_) delete p.load();
+}
+
+std::uint32_t Engine::add_shape(std::uint32_t item, Orientation o) {
+  if (frozen_) throw InternalError("nest: shape added after freeze");
+  Shape s;
+  s.item = item;
+  s.orientation = o;
+  s.outline = to_path(transform(cleaned[item], o.rotation_deg, o.mirrored, {0, 0}), scale);
+  if (s.outline.size() < 3) throw UserError("item " + problem_.items[item].id + ": too small to nest");
+  s.inflated = offset_path(s.outline, problem_.spacing_mm * 0.5 * scale);
+  bbox(s.outline, s.minx, s.miny, s.maxx, s.maxy);
+  cInt a, b, cc, d;
+  bbox(s.inflated, a, b, cc, d);
+  s.size = static_cast<double>(std::max(cc - a, d - b));
+  s.area_mm2 = polygon_area(cleaned[item]);
+  shapes.push_back(std::move(s));
+  return static_cast<std::uint32_t>(shapes.size() - 1);
+}
+
+std::uint32_t Engine::shape_of(std::uint32_t item, Orientation o) {
+  const double n = norm_angle(o.rotation_deg);
+  for (std::uint32_t k = 0; k < shapes.size(); ++k) {
+    const Shape& s = shapes[k];
+    if (s.item == item && s.orientation.mirrored == o.mirrored && std::abs(s.orientation.rotation_deg - n) < 1e-9)
+      return k;
+  }
+  return add_shape(item, {n, o.mirrored});
+}
+
+std::uint32_t Engine::add_region(const Polygon& region) {
+  if (frozen_) throw InternalError("nest: region added after freeze");
+  Shape s;
+  s.item = kNoItem;
+  s.outline = to_path(clean_polygon(region, "forbidden region"), scale);
+  if (s.outline.size() < 3) throw UserError("forbidden region: too small");
+  s.inflated = offset_path(s.outline, problem_.spacing_mm * 0.5 * scale);
+  bbox(s.outline, s.minx, s.miny, s.maxx, s.maxy);
+  s.size = static_cast<double>(std::max(s.maxx - s.minx, s.maxy - s.miny));
+  shapes.push_back(std::move(s));
+  return static_cast<std::uint32_t>(shapes.size() - 1);
+}
+
+void Engine::freeze() {
+  frozen_ = shapes.size();
+  cache_ = std::vector<std::atomic<const Nfp*>>(frozen_ * frozen_);
+  for (auto& p : cache_) p.store(nullptr);
+}
+
+bool Engine::ifr(std::uint32_t k, cInt length, cInt& x0, cInt& x1, cInt& y0, cInt& y1) const {
+  const Shape& s = shapes[k];
+  x0 = margin - s.minx;
+  x1 = length - margin - s.maxx;
+  y0 = margin - s.miny;
+  y1 = width - margin - s.maxy;
+  return x0 <= x1 && y0 <= y1;
+}
+
+const Nfp& Engine::nfp(std::uint32_t fixed, std::uint32_t moving) const {
+  const std::size_t idx = static_cast<std::size_t>(fixed) * frozen_ + moving;
+  if (const Nfp* p = cache_[idx].load(std::memory_order_acquire)) return *p;
+  const Path& a = shapes[fixed].inflated;
+  const Path& b = shapes[moving].inflated;
+  Path nb(b.size());
+  for (std::size_t i = 0; i < b.size(); ++i) nb[i] = IntPoint{-b[i].X, -b[i].Y};
+  Paths sum;
+  // Boundary of A swept by -B: every relative position where the boundaries meet.
+  ClipperLib::MinkowskiSum(nb, a, sum, true);
+  // The positions where one lies wholly inside the other: A - b0 and a0 - B.
+  Path a_shift(a.size()), b_shift(nb.size());
+  for (std::size_t i = 0; i < a.size(); ++i) a_shift[i] = IntPoint{a[i].X - b[0].X, a[i].Y - b[0].Y};
+  for (std::size_t i = 0; i < nb.size(); ++i) b_shift[i] = IntPoint{nb[i].X + a[0].X, nb[i].Y + a[0].Y};
+  ClipperLib::Clipper clip;
+  clip.AddPaths(sum, ClipperLib::ptSubject, true);
+  clip.AddPath(a_shift, ClipperLib::ptClip, true);
+  clip.AddPath(b_shift, ClipperLib::ptClip, true);
+  auto out = std::make_unique<Nfp>();
+  clip.Execute(ClipperLib::ctUnion, out->paths, ClipperLib::pftNonZero, ClipperLib::pftNonZero);
+  out->minx = out->miny = std::numeric_limits<cInt>::max();
+  out->maxx = out->maxy = std::numeric_limits<cInt>::min();
+  for (const Path& r : out->paths) {
+    if (r.size() < 3) continue;
+    for (const IntPoint& q : r) {
+      out->pts.push_back(q);
+      out->minx = std::min(out->minx, q.X); out->maxx = std::max(out->maxx, q.X);
+      out->miny = std::min(out->miny, q.Y); out->maxy = std::max(out->maxy, q.Y);
+    }
+    out->ring_end.push_back(static_cast<std::uint32_t>(out->pts.size()));
+  }
+  if (out->pts.empty()) out->minx = out->miny = out->maxx = out->maxy = 0;
+  const Nfp* expected = nullptr;
+  Nfp* fresh = out.release();
+  if (!cache_[idx].compare_exchange_strong(expected, fresh, std::memory_order_acq_rel)) {
+    delete fresh;
+    return *expected;
+  }
+  return *fresh;
+}
+
+double penetration(const Nfp& f, cInt dx, cInt dy) {
+  if (dx <= f.minx || dx >= f.maxx || dy <= f.miny || dy >= f.maxy) return 0;
+  const IntPoint* pts = f.pts.data();
+  bool inside = false;
+  std::uint32_t start = 0;
+  for (std::uint32_t end : f.ring_end) {
+    for (std::uint32_t i = start; i < end; ++i) {
+      const IntPoint a = pts[i];
+      const IntPoint b = pts[i + 1 == end ? start : i + 1];
+      const bool ua = a.Y > dy, ub = b.Y > dy;
+      if (ua != ub) {
+        const cInt cr = (b.X - a.X) * (dy - a.Y) - (dx - a.X) * (b.Y - a.Y);
+        if (cr == 0) return 0;  // on the edge: touching
+        if ((cr > 0) == (b.Y > a.Y)) inside = !inside;
+      } else if (a.Y == dy && b.Y == dy) {
+        if ((a.X <= dx && dx <= b.X) || (b.X <= dx && dx <= a.X)) return 0;
+      } else if (a.Y == dy && a.X == dx) {
+        return 0;
+      }
+    }
+    start = end;
+  }
+  if (!inside) return 0;
+  double best = std::numeric_limits<double>::max();
+  const double px = static_cast<double>(dx), py = static_cast<double>(dy);
+  start = 0;
+  for (std::uint32_t end : f.ring_end) {
+    for (std::uint32_t i = start; i < end; ++i) {
+      const IntPoint a = pts[i];
+      const IntPoint b = pts[i + 1 == end ? start : i + 1];
+      const double ux = static_cast<double>(b.X - a.X), uy = static_cast<double>(b.Y - a.Y);
+      const double wx = px - static_cast<double>(a.X), wy = py - static_cast<double>(a.Y);
+      const double uu = ux * ux + uy * uy;
+      double t = uu > 0 ? (wx * ux + wy * uy) / uu : 0;
+      t = std::clamp(t, 0.0, 1.0);
+      const double ex = wx - t * ux, ey = wy - t * uy;
+      best = std::min(best, ex * ex + ey * ey);
+    }
+    start = end;
+  }
+  return std::max(std::sqrt(best), 1e-3);
+}
+
+bool feasible_at(const Engine& e, const std::vector<Placed>& placed, std::uint32_t k, cInt x, cInt y) {
+  for (const Placed& q : placed)
+    if (penetration(e.nfp(q.shape, k), x - q.x, y - q.y) > 0) return false;
+  return true;
+}
+
+cInt used_length(const Engine& e, const std::vector<Placed>& placed) {
+  cInt l = 0;
+  bool any = false;
+  for (const Placed& q : placed) {
+    const Shape& s = e.shapes[q.shape];
+    if (s.item == kNoItem) continue;
+    l = std::max(l, q.x + s.maxx);
+    any = true;
+  }
+  return any ? l + e.margin : 0;
+}
+
+// ---- bottom-left fill -----------------------------------------------------------------
+
+std::vector<Placed> bottom_left(const Engine& e, const std::vector<std::uint32_t>& items,
+                                const std::vector<Placed>& fixed, cInt length, const std::atomic<bool>* stop) {
+  std::vector<Placed> all = fixed;
+  std::vector<Placed> out(items.size(), Placed{kNoItem, 0, 0});
+  static constexpr int kNudge[][2] = {{0, 0}, {1, 0}, {0, 1}, {1, 1}, {-1, 1}, {1, -1}, {2, 0}, {0, 2},
+                                      {2, 1}, {1, 2}, {2, 2}, {-2, 2}, {2, -2}, {3, 3}, {-1, 3}, {3, -1}};
+  std::vector<IntPoint> cand;
+  for (std::size_t c = 0; c < items.size(); ++c) {
+    if (stop && stop->load()) throw Cancelled();
+    bool found = false;
+    Placed best{kNoItem, 0, 0};
+    cInt best_sx = 0, best_sy = 0;
+    for (std::uint32_t k : e.item_shapes[items[c]]) {
+      cInt x0, x1, y0, y1;
+      if (!e.ifr(k, length, x0, x1, y0, y1)) continue;
+      const Shape& s = e.shapes[k];
+      // Cannot beat the best so far: skip.
+      if (found && x0 + s.minx > best_sx) continue;
+      ClipperLib::Clipper clip;
+      Path rect{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
+      if (x0 == x1 || y0 == y1) {
+        // A degenerate inner-fit rectangle (part exactly as wide as the strip): test
+        // candidate points along it directly.
+        rect = Path{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
+      }
+      clip.AddPath(rect, ClipperLib::ptSubject, true);
+      Path tmp;
+      for (const Placed& q : all) {
+        const Nfp& f = e.nfp(q.shape, k);
+        if (f.pts.empty()) continue;
+        if (f.maxx + q.x <= x0 || f.minx + q.x >= x1 || f.maxy + q.y <= y0 || f.miny + q.y >= y1) continue;
+        for (const Path& r : f.paths) {
+          tmp.resize(r.size());
+          for (std::size_t i = 0; i < r.size(); ++i) tmp[i] = IntPoint{r[i].X + q.x, r[i].Y + q.y};
+          clip.AddPath(tmp, ClipperLib::ptClip, true);
+        }
+      }
+      Paths free;
+      clip.Execute(ClipperLib::ctDifference, free, ClipperLib::pftNonZero, ClipperLib::pftNonZero);
+      cand.clear();
+      for (const Path& r : free)
+        for (const IntPoint& q : r) cand.push_back(q);
+      if (x0 == x1 || y0 == y1) {
+        cand.push_back({x0, y0});
+        cand.push_back({x1, y1});
+      }
+      std::sort(cand.begin(), cand.end(), [](const IntPoint& a, const IntPoint& b) {
+        return a.X != b.X ? a.X < b.X : a.Y < b.Y;
+      });
+      int tried = 0;
+      for (const IntPoint& q : cand) {
+        if (found && q.X + s.minx > best_sx) break;
+        if (++tried > 400) break;
+        bool ok = false;
+        cInt px = 0, py = 0;
+        for (const auto& d : kNudge) {
+          px = q.X + d[0];
+          py = q.Y + d[1];
+          if (px < x0 || px > x1 || py < y0 || py > y1) continue;
+          if (feasible_at(e, all, k, px, py)) { ok = true; break; }
+        }
+        if (!ok) continue;
+        const cInt sx = px + s.minx, sy = py + s.miny;
+        if (!found || sx < best_sx || (sx == best_sx && sy < best_sy)) {
+          found = true;
+          best = Placed{k, px, py};
+          best_sx = sx;
+          best_sy = sy;
+        }
+        break;
+      }
+    }
+    if (found) {
+      out[c] = best;
+      all.push_back(best);
+    }
+  }
+  return out;
+}
+
+// ---- overlap minimisation -------------------------------------------------------------
+
+namespace {
+
+struct SeparatorParams {
+  int global_samples = 40;   ///< positions sampled over the whole strip per move
+  int local_samples = 30;    ///< positions sampled around the part per move
+  int refine_evals = 60;     ///< coordinate-descent evaluations per move
+  int max_strikes = 3;       ///< restarts from the best state without improvement
+  int max_no_improve = 40;   ///< sweeps without improvement per strike
+  double weight_low = 1.2;   ///< weight factor of the least overlapping pair
+  double weight_high = 2.0;  ///< weight factor of the most overlapping pair
+  double weight_decay = 0.95;
+};
+
+class Separator {
+public:
+  Separator(const Engine& e, const std::vector<std::uint32_t>& items, const std::vector<Placed>& fixed,
+            std::uint64_t seed, const SeparatorParams& p)
+      : e_(e), items_(items), fixed_(fixed), rng_(seed), p_(p), n_(items.size()), nf_(fixed.size()) {
+    ov_.assign(n_ * n_, 0);
+    w_.assign(n_ * n_, 1);
+    ovf_.assign(n_ * nf_, 0);
+    wf_.assign(n_ * nf_, 1);
+    order_.reserve(n_);
+  }
+
+  std::vector<Placed> cur;
+  cInt length = 0;
+
+  void load(const std::vector<Placed>& s, cInt len) {
+    cur = s;
+    length = len;
+  }
+
+  /// Cuts the strip to `target` at a random x: parts right of the cut move left.
+  void shrink(cInt target) {
+    const cInt delta = length - target;
+    const cInt cut = rng_.range(0, length);
+    for (std::size_t i = 0; i < n_; ++i) {
+      Placed& q = cur[i];
+      const Shape& s = e_.shapes[q.shape];
+      if (q.x + s.minx >= cut) q.x -= delta;
+      cInt x0, x1, y0, y1;
+      e_.ifr(q.shape, target, x0, x1, y0, y1);
+      q.x = std::clamp(q.x, x0, x1);
+      q.y = std::clamp(q.y, y0, y1);
+    }
+    length = target;
+  }
+
+  /// Guided local search until no overlap (true) or stalled / out of time (false).
+  bool separate(const SearchLimits& lim) {
+    std::fill(w_.begin(), w_.end(), 1.0);
+    std::fill(wf_.begin(), wf_.end(), 1.0);
+    recompute_all();
+    double total = total_overlap();
+    if (total == 0) return true;
+    double best_total = total;
+    best_ = cur;
+    int strikes = 0;
+    while (strikes < p_.max_strikes) {
+      int no_improve = 0;
+      bool improved = false;
+      while (no_improve < p_.max_no_improve) {
+        if (out_of_time(lim)) return false;
+        order_.clear();
+        for (std::size_t i = 0; i < n_; ++i)
+          if (item_overlap(i) > 0) order_.push_back(i);
+        for (std::size_t i = order_.size(); i > 1; --i) std::swap(order_[i - 1], order_[rng_.index(i)]);
+        for (std::size_t i : order_) {
+          if (item_overlap(i) > 0) move(i);
+        }
+        total = total_overlap();
+        if (total == 0) return true;
+        if (total < best_total * (1 - 1e-6)) {
+          best_total = total;
+          best_ = cur;
+          no_improve = 0;
+          improved = true;
+        } else {
+          ++no_improve;
+        }
+        update_weights();
+      }
+      strikes = improved ? 0 : strikes + 1;
+      cur = best_;
+      recompute_all();
+    }
+    return false;
+  }
+
+private:
+  const Engine& e_;
+  const std::vector<std::uint32_t>& items_;
+  const std::vector<Placed>& fixed_;
+  Rng rng_;
+  SeparatorParams p_;
+  std::size_t n_, nf_;
+  std::vector<double> ov_, w_, ovf_, wf_;
+  std::vector<std::size_t> order_;
+  std::vector<Placed> best_;
+
+  bool out_of_time(const SearchLimits& lim) {
+    if (lim.stop && lim.stop->load(std::memory_order_relaxed)) return true;
+    return Clock::now() >= lim.deadline;
+  }
+
+  double pd(const Placed& fixed, std::uint32_t k, cInt x, cInt y) const {
+    const Nfp& f = e_.nfp(fixed.shape, k);
+    const cInt dx = x - fixed.x, dy = y - fixed.y;
+    if (dx <= f.minx || dx >= f.maxx || dy <= f.miny || dy >= f.maxy) return 0;
+    return penetration(f, dx, dy);
+  }
+
+  double eval(std::size_t i, std::uint32_t k, cInt x, cInt y, double bound) const {
+    double c = 0;
+    const double* wrow = &w_[i * n_];
+    for (std::size_t j = 0; j < n_; ++j) {
+      if (j == i) continue;
+      const double v = pd(cur[j], k, x, y);
+      if (v > 0) {
+        c += wrow[j] * v;
+        if (c >= bound) return c;
+      }
+    }
+    const double* wfrow = nf_ ? &wf_[i * nf_] : nullptr;
+    for (std::size_t f = 0; f < nf_; ++f) {
+      const double v = pd(fixed_[f], k, x, y);
+      if (v > 0) {
+        c += wfrow[f] * v;
+        if (c >= bound) return c;
+      }
+    }
+    return c;
+  }
+
+  double item_overlap(std::size_t i) const {
+    double s = 0;
+    for (std::size_t j = 0; j < n_; ++j) s += ov_[i * n_ + j];
+    for (std::size_t f = 0; f < nf_; ++f) s += ovf_[i * nf_ + f];
+    return s;
+  }
+
+  double total_overlap() const {
+    double s = 0;
+    for (double v : ov_) s += v;
+    s *= 0.5;
+    for (double v : ovf_) s += v;
+    return s;
+  }
+
+  void update_row(std::size_t i) {
+    const Placed& q = cur[i];
+    for (std::size_t j = 0; j < n_; ++j) {
+      if (j == i) continue;
+      const double v = pd(cur[j], q.shape, q.x, q.y);
+      ov_[i * n_ + j] = v;
+      ov_[j * n_ + i] = v;
+    }
+    for (std::size_t f = 0; f < nf_; ++f) ovf_[i * nf_ + f] = pd(fixed_[f], q.shape, q.x, q.y);
+  }
+
+  void recompute_all() {
+    std::fill(ov_.begin(), ov_.end(), 0.0);
+    for (std::size_t i = 0; i < n_; ++i) {
+      const Placed& q = cur[i];
+      for (std::size_t j = i + 1; j < n_; ++j) {
+        const double v = pd(cur[j], q.shape, q.x, q.y);
+        ov_[i * n_ + j] = v;
+        ov_[j * n_ + i] = v;
+      }
+      for (std::size_t f = 0; f < nf_; ++f) ovf_[i * nf_ + f] = pd(fixed_[f], q.shape, q.x, q.y);
+    }
+  }
+
+  void update_weights() {
+    double mx = 0;
+    for (double v : ov_) mx = std::max(mx, v);
+    for (double v : ovf_) mx = std::max(mx, v);
+    if (mx <= 0) return;
+    const double span = p_.weight_high - p_.weight_low;
+    for (std::size_t i = 0; i < n_; ++i) {
+      for (std::size_t j = i + 1; j < n_; ++j) {
+        double& w = w_[i * n_ + j];
+        const double v = ov_[i * n_ + j];
+        if (v > 0) w = std::min(1e9, w * (p_.weight_low + span * v / mx));
+        else w = std::max(1.0, w * p_.weight_decay);
+        w_[j * n_ + i] = w;
+      }
+      for (std::size_t f = 0; f < nf_; ++f) {
+        double& w = wf_[i * nf_ + f];
+        const double v = ovf_[i * nf_ + f];
+        if (v > 0) w = std::min(1e9, w * (p_.weight_low + span * v / mx));
+        else w = std::max(1.0, w * p_.weight_decay);
+      }
+    }
+  }
+
+  void move(std::size_t i) {
+    const Placed c = cur[i];
+    const std::vector<std::uint32_t>& allowed = e_.item_shapes[items_[i]];
+    Placed best = c;
+    double best_cost = eval(i, c.shape, c.x, c.y, std::numeric_limits<double>::max());
+    if (best_cost == 0) return;
+    cInt x0, x1, y0, y1;
+    for (int s = 0; s < p_.global_samples && best_cost > 0; ++s) {
+      const std::uint32_t k = allowed[rng_.index(allowed.size())];
+      if (!e_.ifr(k, length, x0, x1, y0, y1)) continue;
+      const cInt x = rng_.range(x0, x1), y = rng_.range(y0, y1);
+      const double v = eval(i, k, x, y, best_cost);
+      if (v < best_cost) { best_cost = v; best = {k, x, y}; }
+    }
+    const double size = e_.shapes[c.shape].size;
+    for (int s = 0; s < p_.local_samples && best_cost > 0; ++s) {
+      const std::uint32_t k = (allowed.size() > 1 && rng_.unit() < 0.25) ? allowed[rng_.index(allowed.size())] : c.shape;
+      if (!e_.ifr(k, length, x0, x1, y0, y1)) continue;
+      const double r = size * (s < p_.local_samples / 2 ? 0.5 : 0.1);
+      const Placed& base = (s % 2 == 0) ? c : best;
+      const cInt x = std::clamp(base.x + static_cast<cInt>((rng_.unit() * 2 - 1) * r), x0, x1);
+      const cInt y = std::clamp(base.y + static_cast<cInt>((rng_.unit() * 2 - 1) * r), y0, y1);
+      const double v = eval(i, k, x, y, best_cost);
+      if (v < best_cost) { best_cost = v; best = {k, x, y}; }
+    }
+    // Coordinate descent around the best sample.
+    if (best_cost > 0) {
+      e_.ifr(best.shape, length, x0, x1, y0, y1);
+      double step = size * 0.05;
+      int evals = 0;
+      static constexpr int kDir[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+      while (step >= 1 && evals < p_.refine_evals && best_cost > 0) {
+        bool improved = false;
+        for (const auto& d : kDir) {
+          const cInt st = static_cast<cInt>(step);
+          const cInt x = std::clamp(best.x + d[0] * st, x0, x1);
+          const cInt y = std::clamp(best.y + d[1] * st, y0, y1);
+          if (x == best.x && y == best.y) continue;
+          ++evals;
+          const double v = eval(i, best.shape, x, y, best_cost);
+          if (v < best_cost) {
+            best_cost = v;
+            best.x = x;
+            best.y = y;
+            improved = true;
+            break;
+          }
+        }
+        if (!improved) step *= 0.5;
+      }
+    }
+    if (!(best == c)) {
+      cur[i] = best;
+      update_row(i);
+    }
+  }
+};
+
+}  // namespace
+
+SearchOutcome strip_search(const Engine& e, const std::vector<std::uint32_t>& items,
+                           const std::vector<Placed>& fixed, const std::vector<Placed>& initial,
+                           cInt max_length, std::uint64_t seed, const SearchLimits& limits) {
+  SearchOutcome out;
+  out.best = initial;
+  std::vector<Placed> with_fixed = fixed;
+  auto length_of = [&](const std::vector<Placed>& s) {
+    with_fixed.resize(fixed.size());
+    with_fixed.insert(with_fixed.end(), s.begin(), s.end());
+    return used_length(e, with_fixed);
+  };
+  out.length = length_of(initial);
+  if (items.empty()) return out;
+  // Lower bounds: the longest part, the area.
+  cInt lower = 0;
+  double area = 0;
+  for (std::uint32_t it : items) {
+    cInt m = std::numeric_limits<cInt>::max();
+    for (std::uint32_t k : e.item_shapes[it]) m = std::min(m, e.shapes[k].maxx - e.shapes[k].minx);
+    lower = std::max(lower, m + 2 * e.margin);
+    area += e.shapes[e.item_shapes[it][0]].area_mm2 * e.scale * e.scale;
+  }
+  lower = std::max(lower, static_cast<cInt>(area / static_cast<double>(e.width - 2 * e.margin)));
+  // Fixed parts (locked) bound the length from below too.
+  for (const Placed& q : fixed)
+    if (e.shapes[q.shape].item != kNoItem) lower = std::max(lower, q.x + e.shapes[q.shape].maxx + e.margin);
+
+  SeparatorParams params;
+  Separator sep(e, items, fixed, seed, params);
+  double ratio = 0.04;
+  const double ratio_min = 0.002;
+  while (true) {
+    if (limits.max_attempts && out.attempts >= limits.max_attempts) break;
+    if (limits.stop && limits.stop->load()) break;
+    if (Clock::now() >= limits.deadline) break;
+    if (out.length <= lower) break;
+    cInt target = out.length - std::max<cInt>(1, static_cast<cInt>(static_cast<double>(out.length) * ratio));
+    target = std::max(target, lower);
+    sep.load(out.best, std::min(out.length, max_length));
+    sep.shrink(target);
+    const bool ok = sep.separate(limits);
+    ++out.attempts;
+    if (limits.attempts_counter) limits.attempts_counter->fetch_add(1, std::memory_order_relaxed);
+    if (ok) {
+      out.best = sep.cur;
+      out.length = length_of(out.best);
+      ++out.improvements;
+    } else {
+      ratio = std::max(ratio_min, ratio * 0.7);
+    }
+  }
+  return out;
+}
+
+}  // namespace coverit::nest::detail

@@ -1,0 +1,155 @@
+#pragma once
+// Internals of the nester (not a public header): integer geometry, no-fit polygons,
+// bottom-left fill and the overlap-minimising strip search.
+//
+// Integer units: the engine works on coordinates rounded to a grid of
+// units_per_mm = kUnitsPerWidth / width, so the check tolerance (1e-6 of the width) is a
+// few units and every inside/outside test of a point against a no-fit polygon is exact
+// (64-bit cross products).
+#include <polyclipping/clipper.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <vector>
+
+#include "core/nest/nest.hpp"
+
+namespace coverit::nest::detail {
+
+using ClipperLib::cInt;
+using ClipperLib::IntPoint;
+using ClipperLib::Path;
+using ClipperLib::Paths;
+
+/// Grid units across the container width (4 units = the 1e-6 check tolerance).
+inline constexpr double kUnitsPerWidth = 4e6;
+/// Largest coordinate the engine allows, units (keeps cross products in 64 bits).
+inline constexpr double kMaxCoordinate = 1e9;
+inline constexpr std::uint32_t kNoItem = std::numeric_limits<std::uint32_t>::max();
+
+struct Orientation {
+  double rotation_deg = 0;
+  bool mirrored = false;
+};
+
+/// The orientations an item may take (grain and the continuous grid applied), deduplicated.
+std::vector<Orientation> allowed_orientations(const Item& item, Grain grain, double continuous_step_deg);
+/// Whether a placement's orientation is allowed (continuous: any angle; grain: 0/180).
+bool orientation_allowed(const Item& item, Grain grain, double rotation_deg, bool mirrored);
+
+/// Mirror (x -> -x) if asked, rotate about the origin, translate; mm.
+Polygon transform(const Polygon& p, double rotation_deg, bool mirrored, Point t);
+/// Rounds to integer units (scale units/mm), CCW.
+Path to_path(const Polygon& p, double scale);
+/// Offsets outward by delta units (round joins, never inside the true offset);
+/// delta < 0 shrinks. Returns the largest resulting outline.
+Path offset_path(const Path& p, double delta);
+double path_area(const Paths& p);
+
+/// One item in one orientation (or a fixed obstacle), integer units.
+struct Shape {
+  std::uint32_t item = kNoItem;  ///< kNoItem: a forbidden region
+  Orientation orientation;
+  Path outline;   ///< the part itself, CCW
+  Path inflated;  ///< outline grown by half the spacing (what no-fit polygons use)
+  cInt minx = 0, miny = 0, maxx = 0, maxy = 0;  ///< bbox of outline
+  double size = 1;  ///< max extent of inflated, units
+  double area_mm2 = 0;
+};
+
+/// A no-fit polygon: the positions of the moving shape's origin, relative to the fixed
+/// shape's origin, where the two (inflated) shapes overlap (strict interior).
+struct Nfp {
+  Paths paths;                        ///< outer rings CCW, holes CW
+  std::vector<IntPoint> pts;          ///< all rings, flattened
+  std::vector<std::uint32_t> ring_end;
+  cInt minx = 0, miny = 0, maxx = 0, maxy = 0;
+};
+
+/// A shape at a position (its origin), units.
+struct Placed {
+  std::uint32_t shape = 0;
+  cInt x = 0, y = 0;
+  friend bool operator==(const Placed&, const Placed&) = default;
+};
+
+class Engine {
+public:
+  /// Builds every shape (cleaned, rotated, rounded, inflated). Throws UserError.
+  Engine(const Problem& problem, const NestOptions& options);
+  ~Engine();
+  Engine(const Engine&) = delete;
+  Engine& operator=(const Engine&) = delete;
+
+  const Problem& problem() const { return problem_; }
+  double scale = 1;    ///< units per mm
+  cInt width = 0;      ///< container width, units
+  cInt margin = 0;     ///< units
+  cInt max_length = 0; ///< container length limit, units (strip: a generous bound)
+  std::vector<Shape> shapes;
+  std::vector<std::vector<std::uint32_t>> item_shapes;  ///< allowed shapes per item
+  std::vector<Polygon> cleaned;                         ///< cleaned item outlines, mm
+  std::vector<std::string> notes;                       ///< what cleaning did
+
+  /// Shape index of an item in an orientation (adds it when not yet there: locked parts).
+  std::uint32_t shape_of(std::uint32_t item, Orientation o);
+  /// Adds a fixed obstacle (forbidden region, absolute coordinates) and returns its shape.
+  std::uint32_t add_region(const Polygon& region);
+  /// Call once all shapes are added (sizes the no-fit polygon cache).
+  void freeze();
+
+  /// The no-fit polygon of `moving` around `fixed` (computed once, thread-safe).
+  const Nfp& nfp(std::uint32_t fixed, std::uint32_t moving) const;
+
+  /// Inner-fit rectangle of a shape's origin for container length `length` (units);
+  /// false when empty.
+  bool ifr(std::uint32_t shape, cInt length, cInt& x0, cInt& x1, cInt& y0, cInt& y1) const;
+
+private:
+  Problem problem_;
+  double continuous_step_deg_ = 15;
+  std::size_t frozen_ = 0;
+  mutable std::vector<std::atomic<const Nfp*>> cache_;
+  std::uint32_t add_shape(std::uint32_t item, Orientation o);
+};
+
+/// Penetration depth (units) of `moving` at (mx,my) into `fixed` at (fx,fy); 0 when they
+/// do not overlap (touching is not an overlap).
+double penetration(const Nfp& f, cInt dx, cInt dy);
+
+/// Whether shape k at (x,y) overlaps none of `placed`.
+bool feasible_at(const Engine& e, const std::vector<Placed>& placed, std::uint32_t k, cInt x, cInt y);
+
+/// Used length of a set of placements (max x of outlines + margin), units.
+cInt used_length(const Engine& e, const std::vector<Placed>& placed);
+
+/// Bottom-left fill of `items` (item index per copy, in the given order) around `fixed`,
+/// in a container of length `length` units. A copy that fits nowhere gets kNoItem as shape.
+std::vector<Placed> bottom_left(const Engine& e, const std::vector<std::uint32_t>& items,
+                                const std::vector<Placed>& fixed, cInt length, const std::atomic<bool>* stop);
+
+using Clock = std::chrono::steady_clock;
+
+struct SearchLimits {
+  Clock::time_point deadline = Clock::time_point::max();
+  std::size_t max_attempts = 0;        ///< 0: unlimited
+  const std::atomic<bool>* stop = nullptr;
+  std::atomic<std::size_t>* attempts_counter = nullptr;  ///< shared progress count
+};
+
+struct SearchOutcome {
+  std::vector<Placed> best;  ///< feasible
+  cInt length = 0;
+  std::size_t attempts = 0, improvements = 0;
+};
+
+/// Shrinks the strip from the feasible `initial` layout (one entry per movable copy of
+/// `items`), separating overlaps by guided local search after each shrink.
+SearchOutcome strip_search(const Engine& e, const std::vector<std::uint32_t>& items,
+                           const std::vector<Placed>& fixed, const std::vector<Placed>& initial,
+                           cInt max_length, std::uint64_t seed, const SearchLimits& limits);
+
+}  // namespace coverit::nest::detail
