@@ -263,9 +263,8 @@ std::uint32_t Engine::add_shape(std::uint32_t item, Orientation o) {
   if (s.outline.size() < 3) throw UserError("item " + problem_.items[item].id + ": too small to nest");
   s.inflated = offset_path(s.outline, problem_.spacing_mm * 0.5 * scale);
   bbox(s.outline, s.minx, s.miny, s.maxx, s.maxy);
-  cInt a, b, cc, d;
-  bbox(s.inflated, a, b, cc, d);
-  s.size = static_cast<double>(std::max(cc - a, d - b));
+  bbox(s.inflated, s.iminx, s.iminy, s.imaxx, s.imaxy);
+  s.size = static_cast<double>(std::max(s.imaxx - s.iminx, s.imaxy - s.iminy));
   s.area_mm2 = polygon_area(cleaned[item]);
   shapes.push_back(std::move(s));
   return static_cast<std::uint32_t>(shapes.size() - 1);
@@ -289,6 +288,7 @@ std::uint32_t Engine::add_region(const Polygon& region) {
   if (s.outline.size() < 3) throw UserError("forbidden region: too small");
   s.inflated = offset_path(s.outline, problem_.spacing_mm * 0.5 * scale);
   bbox(s.outline, s.minx, s.miny, s.maxx, s.maxy);
+  bbox(s.inflated, s.iminx, s.iminy, s.imaxx, s.imaxy);
   s.size = static_cast<double>(std::max(s.maxx - s.minx, s.maxy - s.miny));
   shapes.push_back(std::move(s));
   return static_cast<std::uint32_t>(shapes.size() - 1);
@@ -329,6 +329,26 @@ const Nfp& Engine::nfp(std::uint32_t fixed, std::uint32_t moving) const {
   clip.AddPath(b_shift, ClipperLib::ptClip, true);
   auto out = std::make_unique<Nfp>();
   clip.Execute(ClipperLib::ctUnion, out->paths, ClipperLib::pftNonZero, ClipperLib::pftNonZero);
+  // Holes are positions where the moving shape fits inside a pocket of the fixed one.
+  // Rounding in the union of the Minkowski quads also leaves sliver holes that are not
+  // feasible: keep a hole only when the shapes placed at one of its vertices do not overlap.
+  const double area_a = std::abs(ClipperLib::Area(a)), area_b = std::abs(ClipperLib::Area(b));
+  const double tiny = 1e-6 * std::min(area_a, area_b);
+  std::erase_if(out->paths, [&](const Path& ring) {
+    if (ring.size() < 3) return true;
+    if (ClipperLib::Area(ring) >= 0) return false;
+    for (std::size_t v = 0; v < ring.size(); v += std::max<std::size_t>(1, ring.size() / 3)) {
+      Path moved(b.size());
+      for (std::size_t i = 0; i < b.size(); ++i) moved[i] = IntPoint{b[i].X + ring[v].X, b[i].Y + ring[v].Y};
+      ClipperLib::Clipper ci;
+      ci.AddPath(a, ClipperLib::ptSubject, true);
+      ci.AddPath(moved, ClipperLib::ptClip, true);
+      Paths inter;
+      ci.Execute(ClipperLib::ctIntersection, inter, ClipperLib::pftNonZero, ClipperLib::pftNonZero);
+      if (std::abs(path_area(inter)) > tiny) return true;
+    }
+    return false;
+  });
   out->minx = out->miny = std::numeric_limits<cInt>::max();
   out->maxx = out->maxy = std::numeric_limits<cInt>::min();
   for (const Path& r : out->paths) {
@@ -555,9 +575,8 @@ public:
     best_ = cur;
     int strikes = 0;
     while (strikes < p_.max_strikes) {
-      int no_improve = 0;
-      bool improved = false;
-      while (no_improve < p_.max_no_improve) {
+      int no_improve = 0, sweeps = 0;
+      while (no_improve < p_.max_no_improve && sweeps++ < 8 * p_.max_no_improve) {
         if (out_of_time(lim)) return false;
         order_.clear();
         for (std::size_t i = 0; i < n_; ++i)
@@ -572,13 +591,12 @@ public:
           best_total = total;
           best_ = cur;
           no_improve = 0;
-          improved = true;
         } else {
           ++no_improve;
         }
         update_weights();
       }
-      strikes = improved ? 0 : strikes + 1;
+      ++strikes;
       cur = best_;
       recompute_all();
     }
@@ -608,11 +626,32 @@ private:
     return penetration(f, dx, dy);
   }
 
+  struct Box {
+    cInt x0, y0, x1, y1;
+  };
+  std::vector<Box> box_, fbox_;
+
+  Box box_of(std::uint32_t k, cInt x, cInt y) const {
+    const Shape& s = e_.shapes[k];
+    return {x + s.iminx, y + s.iminy, x + s.imaxx, y + s.imaxy};
+  }
+  static bool apart(const Box& a, const Box& b) {
+    return a.x0 >= b.x1 || b.x0 >= a.x1 || a.y0 >= b.y1 || b.y0 >= a.y1;
+  }
+  void refresh_boxes() {
+    box_.resize(n_);
+    fbox_.resize(nf_);
+    for (std::size_t i = 0; i < n_; ++i) box_[i] = box_of(cur[i].shape, cur[i].x, cur[i].y);
+    for (std::size_t f = 0; f < nf_; ++f) fbox_[f] = box_of(fixed_[f].shape, fixed_[f].x, fixed_[f].y);
+  }
+
   double eval(std::size_t i, std::uint32_t k, cInt x, cInt y, double bound) const {
     double c = 0;
     const double* wrow = &w_[i * n_];
+    const Box me = box_of(k, x, y);
+    const Box* boxes = box_.data();
     for (std::size_t j = 0; j < n_; ++j) {
-      if (j == i) continue;
+      if (j == i || apart(me, boxes[j])) continue;
       const double v = pd(cur[j], k, x, y);
       if (v > 0) {
         c += wrow[j] * v;
@@ -621,6 +660,7 @@ private:
     }
     const double* wfrow = nf_ ? &wf_[i * nf_] : nullptr;
     for (std::size_t f = 0; f < nf_; ++f) {
+      if (apart(me, fbox_[f])) continue;
       const double v = pd(fixed_[f], k, x, y);
       if (v > 0) {
         c += wfrow[f] * v;
@@ -657,6 +697,7 @@ private:
   }
 
   void recompute_all() {
+    refresh_boxes();
     std::fill(ov_.begin(), ov_.end(), 0.0);
     for (std::size_t i = 0; i < n_; ++i) {
       const Placed& q = cur[i];
@@ -745,6 +786,7 @@ private:
     }
     if (!(best == c)) {
       cur[i] = best;
+      box_[i] = box_of(best.shape, best.x, best.y);
       update_row(i);
     }
   }

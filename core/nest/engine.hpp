@@ -56,6 +56,7 @@ struct Shape {
   Path outline;   ///< the part itself, CCW
   Path inflated;  ///< outline grown by half the spacing (what no-fit polygons use)
   cInt minx = 0, miny = 0, maxx = 0, maxy = 0;  ///< bbox of outline
+  cInt iminx = 0, iminy = 0, imaxx = 0, imaxy = 0;  ///< bbox of inflated
   double size = 1;  ///< max extent of inflated, units
   double area_mm2 = 0;
 };
