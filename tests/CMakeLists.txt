@@ -23,3 +23,4 @@ endfunction()
 
 add_subdirectory(core/mesh)
 add_subdirectory(cli)
+add_subdirectory(core/nest)

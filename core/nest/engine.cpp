@@ -72,6 +72,8 @@ struct Rng {
   double unit() { return static_cast<double>(next() >> 11) * (1.0 / 9007199254740992.0); }
 };
 
+void build_grid(Nfp& f);
+
 }  // namespace
 
 // ---- orientations and geometry ------------------------------------------------------
@@ -160,9 +162,8 @@ Path to_path(const Polygon& p, double scale) {
   return out;
 }
 
-Path offset_path(const Path& p, double delta) {
+Path offset_path(const Path& p, double delta, double arc_tol) {
   if (delta == 0 || p.size() < 3) return p;
-  const double arc_tol = 0.25;
   ClipperLib::ClipperOffset co(2.0, arc_tol);
   co.AddPath(p, ClipperLib::jtRound, ClipperLib::etClosedPolygon);
   Paths out;
@@ -261,7 +262,7 @@ std::uint32_t Engine::add_shape(std::uint32_t item, Orientation o) {
   s.orientation = o;
   s.outline = to_path(transform(cleaned[item], o.rotation_deg, o.mirrored, {0, 0}), scale);
   if (s.outline.size() < 3) throw UserError("item " + problem_.items[item].id + ": too small to nest");
-  s.inflated = offset_path(s.outline, problem_.spacing_mm * 0.5 * scale);
+  s.inflated = offset_path(s.outline, problem_.spacing_mm * 0.5 * scale, std::max(0.25, problem_.spacing_mm * 0.5 * scale * 0.005));
   bbox(s.outline, s.minx, s.miny, s.maxx, s.maxy);
   bbox(s.inflated, s.iminx, s.iminy, s.imaxx, s.imaxy);
   s.size = static_cast<double>(std::max(s.imaxx - s.iminx, s.imaxy - s.iminy));
@@ -286,7 +287,7 @@ std::uint32_t Engine::add_region(const Polygon& region) {
   s.item = kNoItem;
   s.outline = to_path(clean_polygon(region, "forbidden region"), scale);
   if (s.outline.size() < 3) throw UserError("forbidden region: too small");
-  s.inflated = offset_path(s.outline, problem_.spacing_mm * 0.5 * scale);
+  s.inflated = offset_path(s.outline, problem_.spacing_mm * 0.5 * scale, std::max(0.25, problem_.spacing_mm * 0.5 * scale * 0.005));
   bbox(s.outline, s.minx, s.miny, s.maxx, s.maxy);
   bbox(s.inflated, s.iminx, s.iminy, s.imaxx, s.imaxy);
   s.size = static_cast<double>(std::max(s.maxx - s.minx, s.maxy - s.miny));
@@ -312,8 +313,10 @@ bool Engine::ifr(std::uint32_t k, cInt length, cInt& x0, cInt& x1, cInt& y0, cIn
 const Nfp& Engine::nfp(std::uint32_t fixed, std::uint32_t moving) const {
   const std::size_t idx = static_cast<std::size_t>(fixed) * frozen_ + moving;
   if (const Nfp* p = cache_[idx].load(std::memory_order_acquire)) return *p;
-  const Path& a = shapes[fixed].inflated;
-  const Path& b = shapes[moving].inflated;
+  // NFP(A + D, B + D) = NFP(A, B) + D(spacing) for a disc D of radius spacing/2: the
+  // sum is taken on the outlines (few vertices) and offset once at the end.
+  const Path& a = shapes[fixed].outline;
+  const Path& b = shapes[moving].outline;
   Path nb(b.size());
   for (std::size_t i = 0; i < b.size(); ++i) nb[i] = IntPoint{-b[i].X, -b[i].Y};
   Paths sum;
@@ -349,6 +352,15 @@ const Nfp& Engine::nfp(std::uint32_t fixed, std::uint32_t moving) const {
     }
     return false;
   });
+  const double grow = problem_.spacing_mm * scale;
+  if (grow > 0) {
+    const double arc_tol = std::max(0.25, grow * 0.005);
+    ClipperLib::ClipperOffset co(2.0, arc_tol);
+    co.AddPaths(out->paths, ClipperLib::jtRound, ClipperLib::etClosedPolygon);
+    Paths grown;
+    co.Execute(grown, grow + arc_tol);  // chords inside the arcs: grow by the tolerance too
+    out->paths = std::move(grown);
+  }
   out->minx = out->miny = std::numeric_limits<cInt>::max();
   out->maxx = out->maxy = std::numeric_limits<cInt>::min();
   for (const Path& r : out->paths) {
@@ -361,6 +373,7 @@ const Nfp& Engine::nfp(std::uint32_t fixed, std::uint32_t moving) const {
     out->ring_end.push_back(static_cast<std::uint32_t>(out->pts.size()));
   }
   if (out->pts.empty()) out->minx = out->miny = out->maxx = out->maxy = 0;
+  else build_grid(*out);
   const Nfp* expected = nullptr;
   Nfp* fresh = out.release();
   if (!cache_[idx].compare_exchange_strong(expected, fresh, std::memory_order_acq_rel)) {
@@ -370,8 +383,10 @@ const Nfp& Engine::nfp(std::uint32_t fixed, std::uint32_t moving) const {
   return *fresh;
 }
 
-double penetration(const Nfp& f, cInt dx, cInt dy) {
-  if (dx <= f.minx || dx >= f.maxx || dy <= f.miny || dy >= f.maxy) return 0;
+namespace {
+
+// -1: on the boundary, 0: outside, 1: inside (exact).
+int classify(const Nfp& f, cInt dx, cInt dy) {
   const IntPoint* pts = f.pts.data();
   bool inside = false;
   std::uint32_t start = 0;
@@ -382,20 +397,66 @@ double penetration(const Nfp& f, cInt dx, cInt dy) {
       const bool ua = a.Y > dy, ub = b.Y > dy;
       if (ua != ub) {
         const cInt cr = (b.X - a.X) * (dy - a.Y) - (dx - a.X) * (b.Y - a.Y);
-        if (cr == 0) return 0;  // on the edge: touching
+        if (cr == 0) return -1;  // on the edge: touching
         if ((cr > 0) == (b.Y > a.Y)) inside = !inside;
       } else if (a.Y == dy && b.Y == dy) {
-        if ((a.X <= dx && dx <= b.X) || (b.X <= dx && dx <= a.X)) return 0;
+        if ((a.X <= dx && dx <= b.X) || (b.X <= dx && dx <= a.X)) return -1;
       } else if (a.Y == dy && a.X == dx) {
-        return 0;
+        return -1;
       }
     }
     start = end;
   }
-  if (!inside) return 0;
+  return inside ? 1 : 0;
+}
+
+void build_grid(Nfp& f) {
+  const std::size_t edges = f.pts.size();
+  if (edges < 8) return;
+  const int g = std::clamp(static_cast<int>(std::sqrt(static_cast<double>(edges)) * 3), 8, 48);
+  f.grid = g;
+  f.cell_w = (f.maxx - f.minx) / g + 1;
+  f.cell_h = (f.maxy - f.miny) / g + 1;
+  f.cells.assign(static_cast<std::size_t>(g) * g, 0);
+  std::uint32_t start = 0;
+  for (std::uint32_t end : f.ring_end) {
+    for (std::uint32_t i = start; i < end; ++i) {
+      const IntPoint a = f.pts[i];
+      const IntPoint b = f.pts[i + 1 == end ? start : i + 1];
+      const int cx0 = static_cast<int>((std::min(a.X, b.X) - 1 - f.minx) / f.cell_w);
+      const int cx1 = static_cast<int>((std::max(a.X, b.X) + 1 - f.minx) / f.cell_w);
+      const int cy0 = static_cast<int>((std::min(a.Y, b.Y) - 1 - f.miny) / f.cell_h);
+      const int cy1 = static_cast<int>((std::max(a.Y, b.Y) + 1 - f.miny) / f.cell_h);
+      for (int cy = std::max(0, cy0); cy <= std::min(g - 1, cy1); ++cy)
+        for (int cx = std::max(0, cx0); cx <= std::min(g - 1, cx1); ++cx) f.cells[static_cast<std::size_t>(cy) * g + cx] = 2;
+    }
+    start = end;
+  }
+  for (int cy = 0; cy < g; ++cy)
+    for (int cx = 0; cx < g; ++cx) {
+      std::uint8_t& c = f.cells[static_cast<std::size_t>(cy) * g + cx];
+      if (c == 2) continue;
+      const cInt px = f.minx + cx * f.cell_w + f.cell_w / 2, py = f.miny + cy * f.cell_h + f.cell_h / 2;
+      c = classify(f, px, py) == 1 ? 1 : 0;
+    }
+}
+
+}  // namespace
+
+double penetration(const Nfp& f, cInt dx, cInt dy) {
+  if (dx <= f.minx || dx >= f.maxx || dy <= f.miny || dy >= f.maxy) return 0;
+  if (f.grid) {
+    const std::uint8_t c = f.cells[static_cast<std::size_t>((dy - f.miny) / f.cell_h) * f.grid +
+                                   static_cast<std::size_t>((dx - f.minx) / f.cell_w)];
+    if (c == 0) return 0;
+    if (c == 2 && classify(f, dx, dy) != 1) return 0;
+  } else if (classify(f, dx, dy) != 1) {
+    return 0;
+  }
+  const IntPoint* pts = f.pts.data();
+  std::uint32_t start = 0;
   double best = std::numeric_limits<double>::max();
   const double px = static_cast<double>(dx), py = static_cast<double>(dy);
-  start = 0;
   for (std::uint32_t end : f.ring_end) {
     for (std::uint32_t i = start; i < end; ++i) {
       const IntPoint a = pts[i];
@@ -564,6 +625,33 @@ public:
     length = target;
   }
 
+  /// Swaps two parts of different items (centres exchanged): a disruption that lets
+  /// the search leave a local optimum. Prefers large parts.
+  void swap_two() {
+    if (n_ < 2) return;
+    for (int tries = 0; tries < 20; ++tries) {
+      const std::size_t i = pick_large(), j = pick_large();
+      if (i == j || items_[i] == items_[j]) continue;
+      Placed& a = cur[i];
+      Placed& b = cur[j];
+      const Shape& sa = e_.shapes[a.shape];
+      const Shape& sb = e_.shapes[b.shape];
+      const cInt cax = a.x + (sa.minx + sa.maxx) / 2, cay = a.y + (sa.miny + sa.maxy) / 2;
+      const cInt cbx = b.x + (sb.minx + sb.maxx) / 2, cby = b.y + (sb.miny + sb.maxy) / 2;
+      a.x = cbx - (sa.minx + sa.maxx) / 2;
+      a.y = cby - (sa.miny + sa.maxy) / 2;
+      b.x = cax - (sb.minx + sb.maxx) / 2;
+      b.y = cay - (sb.miny + sb.maxy) / 2;
+      for (Placed* q : {&a, &b}) {
+        cInt x0, x1, y0, y1;
+        e_.ifr(q->shape, length, x0, x1, y0, y1);
+        q->x = std::clamp(q->x, x0, x1);
+        q->y = std::clamp(q->y, y0, y1);
+      }
+      return;
+    }
+  }
+
   /// Guided local search until no overlap (true) or stalled / out of time (false).
   bool separate(const SearchLimits& lim) {
     std::fill(w_.begin(), w_.end(), 1.0);
@@ -613,6 +701,12 @@ private:
   std::vector<double> ov_, w_, ovf_, wf_;
   std::vector<std::size_t> order_;
   std::vector<Placed> best_;
+
+  std::size_t pick_large() {
+    // Of two random parts, the larger (area).
+    const std::size_t a = rng_.index(n_), b = rng_.index(n_);
+    return e_.shapes[cur[a].shape].area_mm2 >= e_.shapes[cur[b].shape].area_mm2 ? a : b;
+  }
 
   bool out_of_time(const SearchLimits& lim) {
     if (lim.stop && lim.stop->load(std::memory_order_relaxed)) return true;
@@ -823,6 +917,8 @@ SearchOutcome strip_search(const Engine& e, const std::vector<std::uint32_t>& it
 
   SeparatorParams params;
   Separator sep(e, items, fixed, seed, params);
+  Rng disrupt(seed ^ 0x5DEECE66DULL);
+  int fails = 0;
   double ratio = 0.04;
   const double ratio_min = 0.002;
   while (true) {
@@ -833,6 +929,7 @@ SearchOutcome strip_search(const Engine& e, const std::vector<std::uint32_t>& it
     cInt target = out.length - std::max<cInt>(1, static_cast<cInt>(static_cast<double>(out.length) * ratio));
     target = std::max(target, lower);
     sep.load(out.best, std::min(out.length, max_length));
+    if (fails >= 2 && disrupt.unit() < 0.5) sep.swap_two();
     sep.shrink(target);
     const bool ok = sep.separate(limits);
     ++out.attempts;
@@ -841,8 +938,10 @@ SearchOutcome strip_search(const Engine& e, const std::vector<std::uint32_t>& it
       out.best = sep.cur;
       out.length = length_of(out.best);
       ++out.improvements;
+      fails = 0;
     } else {
       ratio = std::max(ratio_min, ratio * 0.7);
+      ++fails;
     }
   }
   return out;

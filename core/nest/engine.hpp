@@ -44,9 +44,10 @@ bool orientation_allowed(const Item& item, Grain grain, double rotation_deg, boo
 Polygon transform(const Polygon& p, double rotation_deg, bool mirrored, Point t);
 /// Rounds to integer units (scale units/mm), CCW.
 Path to_path(const Polygon& p, double scale);
-/// Offsets outward by delta units (round joins, never inside the true offset);
-/// delta < 0 shrinks. Returns the largest resulting outline.
-Path offset_path(const Path& p, double delta);
+/// Offsets outward by delta units (round joins whose chords deviate at most arc_tol
+/// units from the arc; grown by arc_tol so never inside the true offset); delta < 0
+/// shrinks. Returns the largest resulting outline.
+Path offset_path(const Path& p, double delta, double arc_tol = 0.25);
 double path_area(const Paths& p);
 
 /// One item in one orientation (or a fixed obstacle), integer units.
@@ -68,6 +69,11 @@ struct Nfp {
   std::vector<IntPoint> pts;          ///< all rings, flattened
   std::vector<std::uint32_t> ring_end;
   cInt minx = 0, miny = 0, maxx = 0, maxy = 0;
+  /// Acceleration grid over the bbox: per cell 0 = wholly outside, 1 = wholly inside,
+  /// 2 = crossed by an edge (then the exact test runs).
+  int grid = 0;
+  cInt cell_w = 1, cell_h = 1;
+  std::vector<std::uint8_t> cells;
 };
 
 /// A shape at a position (its origin), units.

@@ -74,7 +74,6 @@ Polygon clean_polygon(const Polygon& in, const std::string& what) {
     signed_area += u.x * v.y - v.x * u.y;
   }
   signed_area *= 0.5;
-  if (std::abs(signed_area) <= eps_area * 10) throw UserError(what + ": outline has zero area");
   if (signed_area < 0) std::reverse(p.begin(), p.end());
 
   // Self-intersections and self-touching: resolve on a fine integer grid.
@@ -92,11 +91,11 @@ Polygon clean_polygon(const Polygon& in, const std::string& what) {
     if (a > 0) outers.push_back(&q);
     else holes = true;
   }
-  if (outers.empty()) throw UserError(what + ": outline has zero area");
   if (outers.size() > 1) {
     throw UserError(what + ": outline crosses or touches itself, splitting into " + std::to_string(outers.size()) +
                     " pieces; give each piece as its own item");
   }
+  if (outers.empty() || std::abs(signed_area) <= eps_area * 10) throw UserError(what + ": outline has zero area");
   const double a_out = ClipperLib::Area(*outers[0]);
   if (!holes && pieces.size() == 1 && std::abs(a_out - total) <= total * 1e-9) return p;
   // Keep the outer boundary of the resolved outline (holes are treated as solid).
