@@ -73,6 +73,7 @@ struct Rng {
 };
 
 void build_grid(Nfp& f);
+double boundary_distance(const Nfp& f, double px, double py);
 
 }  // namespace
 
@@ -410,6 +411,27 @@ int classify(const Nfp& f, cInt dx, cInt dy) {
   return inside ? 1 : 0;
 }
 
+double boundary_distance(const Nfp& f, double px, double py) {
+  const IntPoint* pts = f.pts.data();
+  std::uint32_t start = 0;
+  double best = std::numeric_limits<double>::max();
+  for (std::uint32_t end : f.ring_end) {
+    for (std::uint32_t i = start; i < end; ++i) {
+      const IntPoint a = pts[i];
+      const IntPoint b = pts[i + 1 == end ? start : i + 1];
+      const double ux = static_cast<double>(b.X - a.X), uy = static_cast<double>(b.Y - a.Y);
+      const double wx = px - static_cast<double>(a.X), wy = py - static_cast<double>(a.Y);
+      const double uu = ux * ux + uy * uy;
+      double t = uu > 0 ? (wx * ux + wy * uy) / uu : 0;
+      t = std::clamp(t, 0.0, 1.0);
+      const double ex = wx - t * ux, ey = wy - t * uy;
+      best = std::min(best, ex * ex + ey * ey);
+    }
+    start = end;
+  }
+  return std::sqrt(best);
+}
+
 void build_grid(Nfp& f) {
   const std::size_t edges = f.pts.size();
   if (edges < 8) return;
@@ -441,37 +463,22 @@ void build_grid(Nfp& f) {
     }
 }
 
+
 }  // namespace
 
 double penetration(const Nfp& f, cInt dx, cInt dy) {
   if (dx <= f.minx || dx >= f.maxx || dy <= f.miny || dy >= f.maxy) return 0;
   if (f.grid) {
-    const std::uint8_t c = f.cells[static_cast<std::size_t>((dy - f.miny) / f.cell_h) * f.grid +
-                                   static_cast<std::size_t>((dx - f.minx) / f.cell_w)];
+    const cInt rx = dx - f.minx, ry = dy - f.miny;
+    const cInt cx = rx / f.cell_w, cy = ry / f.cell_h;
+    const std::uint8_t c = f.cells[static_cast<std::size_t>(cy) * f.grid + static_cast<std::size_t>(cx)];
     if (c == 0) return 0;
-    if (c == 2 && classify(f, dx, dy) != 1) return 0;
+    if (c == 1) return std::max(boundary_distance(f, static_cast<double>(dx), static_cast<double>(dy)), 1e-3);
+    if (classify(f, dx, dy) != 1) return 0;
   } else if (classify(f, dx, dy) != 1) {
     return 0;
   }
-  const IntPoint* pts = f.pts.data();
-  std::uint32_t start = 0;
-  double best = std::numeric_limits<double>::max();
-  const double px = static_cast<double>(dx), py = static_cast<double>(dy);
-  for (std::uint32_t end : f.ring_end) {
-    for (std::uint32_t i = start; i < end; ++i) {
-      const IntPoint a = pts[i];
-      const IntPoint b = pts[i + 1 == end ? start : i + 1];
-      const double ux = static_cast<double>(b.X - a.X), uy = static_cast<double>(b.Y - a.Y);
-      const double wx = px - static_cast<double>(a.X), wy = py - static_cast<double>(a.Y);
-      const double uu = ux * ux + uy * uy;
-      double t = uu > 0 ? (wx * ux + wy * uy) / uu : 0;
-      t = std::clamp(t, 0.0, 1.0);
-      const double ex = wx - t * ux, ey = wy - t * uy;
-      best = std::min(best, ex * ex + ey * ey);
-    }
-    start = end;
-  }
-  return std::max(std::sqrt(best), 1e-3);
+  return std::max(boundary_distance(f, static_cast<double>(dx), static_cast<double>(dy)), 1e-3);
 }
 
 bool feasible_at(const Engine& e, const std::vector<Placed>& placed, std::uint32_t k, cInt x, cInt y) {
@@ -737,6 +744,57 @@ private:
     fbox_.resize(nf_);
     for (std::size_t i = 0; i < n_; ++i) box_[i] = box_of(cur[i].shape, cur[i].x, cur[i].y);
     for (std::size_t f = 0; f < nf_; ++f) fbox_[f] = box_of(fixed_[f].shape, fixed_[f].x, fixed_[f].y);
+    grid_build();
+  }
+
+  // Uniform grid over the strip: the parts whose boxes meet each cell.
+  cInt cs_ = 1;
+  int gx_ = 1, gy_ = 1;
+  std::vector<std::vector<std::uint32_t>> cells_;
+  mutable std::vector<std::uint32_t> stamp_;
+  mutable std::uint32_t stamp_now_ = 0;
+
+  void cell_range(const Box& b, int& cx0, int& cx1, int& cy0, int& cy1) const {
+    cx0 = static_cast<int>(std::clamp<cInt>(b.x0 / cs_, 0, gx_ - 1));
+    cx1 = static_cast<int>(std::clamp<cInt>(b.x1 / cs_, 0, gx_ - 1));
+    cy0 = static_cast<int>(std::clamp<cInt>(b.y0 / cs_, 0, gy_ - 1));
+    cy1 = static_cast<int>(std::clamp<cInt>(b.y1 / cs_, 0, gy_ - 1));
+  }
+  void grid_insert(std::size_t i) {
+    int cx0, cx1, cy0, cy1;
+    cell_range(box_[i], cx0, cx1, cy0, cy1);
+    for (int cy = cy0; cy <= cy1; ++cy)
+      for (int cx = cx0; cx <= cx1; ++cx) cells_[static_cast<std::size_t>(cy) * gx_ + cx].push_back(static_cast<std::uint32_t>(i));
+  }
+  void grid_erase(std::size_t i) {
+    int cx0, cx1, cy0, cy1;
+    cell_range(box_[i], cx0, cx1, cy0, cy1);
+    for (int cy = cy0; cy <= cy1; ++cy)
+      for (int cx = cx0; cx <= cx1; ++cx) {
+        auto& c = cells_[static_cast<std::size_t>(cy) * gx_ + cx];
+        for (std::size_t k = 0; k < c.size(); ++k)
+          if (c[k] == i) {
+            c[k] = c.back();
+            c.pop_back();
+            break;
+          }
+      }
+  }
+  void grid_build() {
+    if (cells_.empty()) {
+      double avg = 0;
+      for (std::size_t i = 0; i < n_; ++i) avg += e_.shapes[cur[i].shape].size;
+      avg = n_ ? avg / static_cast<double>(n_) : 1;
+      cs_ = std::max<cInt>(1, static_cast<cInt>(avg * 0.75));
+      cInt len = 0;
+      for (std::size_t i = 0; i < n_; ++i) len = std::max(len, box_[i].x1);
+      gx_ = static_cast<int>(std::min<cInt>(4096, len / cs_ + 2));
+      gy_ = static_cast<int>(std::min<cInt>(4096, e_.width / cs_ + 2));
+      cells_.resize(static_cast<std::size_t>(gx_) * gy_);
+      stamp_.assign(n_, 0);
+    }
+    for (auto& c : cells_) c.clear();
+    for (std::size_t i = 0; i < n_; ++i) grid_insert(i);
   }
 
   double eval(std::size_t i, std::uint32_t k, cInt x, cInt y, double bound) const {
@@ -744,14 +802,25 @@ private:
     const double* wrow = &w_[i * n_];
     const Box me = box_of(k, x, y);
     const Box* boxes = box_.data();
-    for (std::size_t j = 0; j < n_; ++j) {
-      if (j == i || apart(me, boxes[j])) continue;
-      const double v = pd(cur[j], k, x, y);
-      if (v > 0) {
-        c += wrow[j] * v;
-        if (c >= bound) return c;
-      }
+    if (++stamp_now_ == 0) {
+      std::fill(stamp_.begin(), stamp_.end(), 0);
+      stamp_now_ = 1;
     }
+    std::uint32_t* stamp = stamp_.data();
+    int cx0, cx1, cy0, cy1;
+    cell_range(me, cx0, cx1, cy0, cy1);
+    for (int cy = cy0; cy <= cy1; ++cy)
+      for (int cx = cx0; cx <= cx1; ++cx)
+        for (std::uint32_t j : cells_[static_cast<std::size_t>(cy) * gx_ + cx]) {
+          if (stamp[j] == stamp_now_) continue;
+          stamp[j] = stamp_now_;
+          if (j == i || apart(me, boxes[j])) continue;
+          const double v = pd(cur[j], k, x, y);
+          if (v > 0) {
+            c += wrow[j] * v;
+            if (c >= bound) return c;
+          }
+        }
     const double* wfrow = nf_ ? &wf_[i * nf_] : nullptr;
     for (std::size_t f = 0; f < nf_; ++f) {
       if (apart(me, fbox_[f])) continue;
@@ -880,7 +949,9 @@ private:
     }
     if (!(best == c)) {
       cur[i] = best;
+      grid_erase(i);
       box_[i] = box_of(best.shape, best.x, best.y);
+      grid_insert(i);
       update_row(i);
     }
   }
