@@ -6,3 +6,5 @@ coverit_add_test(test_cli_cover_command cover_command_test.cpp nlohmann_json::nl
 add_dependencies(test_cli_cover_command coverit)
 coverit_add_test(test_cli_flatten_command flatten_command_test.cpp nlohmann_json::nlohmann_json)
 add_dependencies(test_cli_flatten_command coverit)
+coverit_add_test(test_cli_nest nest_cli_test.cpp nlohmann_json::nlohmann_json)
+add_dependencies(test_cli_nest coverit)
