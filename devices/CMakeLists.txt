@@ -15,6 +15,7 @@ add_library(coverit_devices STATIC
   transport/serialport_transport.cpp
   transport/usb_transport.cpp
   plan/svg_input.cpp
+  plan/layout_input.cpp
   driver/driver.cpp
   driver/link.cpp
   driver/hpgl_driver.cpp
@@ -23,5 +24,5 @@ add_library(coverit_devices STATIC
 )
 target_include_directories(coverit_devices PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(coverit_devices PRIVATE COVERIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(coverit_devices PUBLIC coverit_core PRIVATE tinyxml2::tinyxml2 PkgConfig::LIBUSB PkgConfig::LIBSERIALPORT)
+target_link_libraries(coverit_devices PUBLIC coverit_core PRIVATE tinyxml2::tinyxml2 nlohmann_json::nlohmann_json PkgConfig::LIBUSB PkgConfig::LIBSERIALPORT)
 coverit_configure_target(coverit_devices)

@@ -10,7 +10,7 @@ APT_PACKAGES=(
   build-essential cmake ninja-build pkg-config git ca-certificates
   libcgal-dev libgmp-dev libmpfr-dev libboost-dev libeigen3-dev
   libtinyxml2-dev libzip-dev zlib1g-dev
-  libusb-1.0-0-dev libserialport-dev
+  libusb-1.0-0-dev libserialport-dev umockdev libumockdev-dev
   hp2xx
   nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev

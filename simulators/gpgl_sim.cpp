@@ -45,7 +45,7 @@ public:
     auto pt = [&](long a, long b) {
       const double x = static_cast<double>(yx ? b : a) / upm;
       const double y = static_cast<double>(yx ? a : b) / upm;
-      return PointMm{x, y};
+      return devices::from_device_axes(m.profile(), PointMm{x, y});
     };
     const auto& a = p.command.args;
     switch (p.command.op) {

@@ -103,7 +103,7 @@ private:
         m.move_to(m.position(), tool_down(m));
       }
       if (l.x || l.y) {
-        PointMm t = m.position();
+        PointMm t = devices::to_device_axes(m.profile(), m.position());  // the machine's axes
         if (relative_) {
           t.x += l.x.value_or(0);
           t.y += l.y.value_or(0);
@@ -111,7 +111,7 @@ private:
           t.x = l.x.value_or(t.x);
           t.y = l.y.value_or(t.y);
         }
-        m.move_to(t, tool_down(m));
+        m.move_to(devices::from_device_axes(m.profile(), t), tool_down(m));
       }
       return 0;
     }
@@ -123,9 +123,10 @@ private:
     std::string s = "<";
     s += m.hold() ? "Hold:0" : (m.fill() > 0 || m.motions_queued() > 0) ? "Run" : "Idle";
     s += "|MPos:";
-    append_fixed(s, m.position().x, 3);
+    const PointMm here = to_device_axes(m.profile(), m.position());
+    append_fixed(s, here.x, 3);
     s += ',';
-    append_fixed(s, m.position().y, 3);
+    append_fixed(s, here.y, 3);
     s += ',';
     append_fixed(s, z_, 3);
     s += "|Bf:";

@@ -78,9 +78,12 @@ private:
     auto to_mm = [&](long x, long y) { return PointMm{static_cast<double>(x) / upm, static_cast<double>(y) / upm}; };
     auto moves = [&](bool down, bool relative) {
       for (std::size_t i = 0; i + 1 < c.args.size(); i += 2) {
-        PointMm t = to_mm(c.args[i], c.args[i + 1]);
-        if (relative) t = {m.position().x + t.x, m.position().y + t.y};
-        m.move_to(t, down && pen_selected_);
+        PointMm t = to_mm(c.args[i], c.args[i + 1]);  // the device's axes
+        if (relative) {
+          const PointMm here = devices::to_device_axes(m.profile(), m.position());
+          t = {here.x + t.x, here.y + t.y};
+        }
+        m.move_to(devices::from_device_axes(m.profile(), t), down && pen_selected_);
       }
       if (c.args.empty()) m.move_to(m.position(), down && pen_selected_);
     };
@@ -108,9 +111,10 @@ private:
       case hpgl::Op::PR: relative_ = true; if (!c.args.empty()) moves(pen_down_, true); break;
       case hpgl::Op::OA: {
         std::string r;
-        append_int(r, std::lround(m.position().x * upm));
+        const PointMm here = devices::to_device_axes(m.profile(), m.position());
+        append_int(r, std::lround(here.x * upm));
         r += ',';
-        append_int(r, std::lround(m.position().y * upm));
+        append_int(r, std::lround(here.y * upm));
         r += ',';
         append_int(r, m.tool_down() ? 1 : 0);
         r += '\r';

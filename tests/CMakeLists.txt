@@ -12,12 +12,18 @@ target_compile_definitions(coverit_test_support PRIVATE
   COVERIT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 coverit_configure_target(coverit_test_support)
 
-# coverit_add_test(NAME SOURCE [LIBS...]): a GoogleTest executable registered with CTest.
-function(coverit_add_test name source)
+# coverit_add_test_executable(NAME SOURCE [LIBS...]): a GoogleTest executable, not yet
+# registered (for tests that need a wrapper, see tests/devices).
+function(coverit_add_test_executable name source)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE coverit_test_support GTest::gtest GTest::gtest_main ${ARGN})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   coverit_configure_target(${name})
+endfunction()
+
+# coverit_add_test(NAME SOURCE [LIBS...]): a GoogleTest executable registered with CTest.
+function(coverit_add_test name source)
+  coverit_add_test_executable(${name} ${source} ${ARGN})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 

@@ -38,7 +38,8 @@ public:
     const Tool& tool = *p_.find_tool(path.tool);
     const double upm = p_.units_per_mm;
     const bool yx = p_.quirks.yx_order;
-    auto args = [&](PointMm q, std::vector<long>& out) {
+    auto args = [&](PointMm sheet, std::vector<long>& out) {
+      const PointMm q = to_device_axes(p_, sheet);
       const long x = to_device_units(q.x, upm), y = to_device_units(q.y, upm);
       out.push_back(yx ? y : x);
       out.push_back(yx ? x : y);

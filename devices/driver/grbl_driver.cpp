@@ -61,9 +61,13 @@ public:
     for (const PolylineMm& pl : path.polylines) {
       if (pl.empty()) continue;
       ++npaths;
-      add({"G0", pl.front().x, pl.front().y, {}, {}, {}, {}});
+      const PointMm first = to_device_axes(p_, pl.front());
+      add({"G0", first.x, first.y, {}, {}, {}, {}});
       tool_down();
-      for (std::size_t i = 1; i < pl.size(); ++i) add({"G1", pl[i].x, pl[i].y, {}, feed, {}, {}});
+      for (std::size_t i = 1; i < pl.size(); ++i) {
+        const PointMm q = to_device_axes(p_, pl[i]);
+        add({"G1", q.x, q.y, {}, feed, {}, {}});
+      }
       tool_up();
       lines.back().path_done = npaths;
     }

@@ -44,7 +44,10 @@ public:
     }
     const Tool& tool = *p_.find_tool(path.tool);
     const double upm = p_.units_per_mm;
-    auto dev = [&](PointMm q) { return DevicePoint{to_device_units(q.x, upm), to_device_units(q.y, upm)}; };
+    auto dev = [&](PointMm sheet) {
+      const PointMm q = to_device_axes(p_, sheet);
+      return DevicePoint{to_device_units(q.x, upm), to_device_units(q.y, upm)};
+    };
 
     // Commands per polyline, each short enough to fit the device buffer whole.
     const std::size_t max_cmd = std::max<std::size_t>(24, std::min<std::size_t>(256, p_.buffer.bytes / 4));

@@ -409,4 +409,16 @@ CutterProfile find_cutter_profile(const std::filesystem::path& dir, std::string_
   throw UserError("unknown device profile '" + std::string(id) + "' (known: " + known + ")");
 }
 
+PointMm to_device_axes(const CutterProfile& p, PointMm q) {
+  if (p.quirks.invert_y) q.y = p.length_mm - q.y;
+  if (p.quirks.swap_axes) std::swap(q.x, q.y);
+  return q;
+}
+
+PointMm from_device_axes(const CutterProfile& p, PointMm q) {
+  if (p.quirks.swap_axes) std::swap(q.x, q.y);
+  if (p.quirks.invert_y) q.y = p.length_mm - q.y;
+  return q;
+}
+
 }  // namespace coverit::devices

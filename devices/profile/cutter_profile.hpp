@@ -9,6 +9,8 @@
 #include <string_view>
 #include <vector>
 
+#include "devices/protocol/toolpath.hpp"
+
 namespace coverit::devices {
 
 /// How the host learns how full the device's input buffer is.
@@ -118,6 +120,13 @@ std::vector<CutterProfile> load_cutter_profiles(const std::filesystem::path& dir
 std::filesystem::path default_cutter_profile_dir();
 /// The profile with this id in dir (UserError listing the known ids if none).
 CutterProfile find_cutter_profile(const std::filesystem::path& dir, std::string_view id);
+
+/// The sheet frame (mm; x across the cut width, y along the media) to the device's own
+/// axes, as the profile's quirks say: invert-y counts y from the far end of the cut area,
+/// then swap-axes makes the device's x the sheet's y. from_device_axes is the inverse.
+/// Drivers map every point they send; simulators map back what they are sent.
+PointMm to_device_axes(const CutterProfile& p, PointMm sheet);
+PointMm from_device_axes(const CutterProfile& p, PointMm device);
 
 std::string to_string(FlowControl f);
 std::optional<FlowControl> parse_flow_control(std::string_view s);

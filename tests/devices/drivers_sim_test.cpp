@@ -53,8 +53,8 @@ TEST(DoneWhen, GrblOverPty115200RecordsTwentyPatchesExactly) {
 }
 
 TEST(DoneWhen, GpglSilhouetteRecordsTwentyPatchesExactly) {
-  // Stand-in for the umockdev/libusb run (not built yet): the same driver over a pty, the
-  // simulator pushing back like a USB bulk pipe.
+  // The same driver over a pty, the simulator pushing back like a USB bulk pipe (the run
+  // through the real libusb transport is in usb_sim_test.cpp, under umockdev).
   const auto p = shipped("silhouette-cameo-4");
   simulators::SimOptions so;
   so.speed_factor = 50;
