@@ -176,3 +176,36 @@ TEST(UsbSim, ListsTheVirtualDevice) {
   EXPECT_EQ(list[0].bus, h->bus());
   EXPECT_EQ(list[0].address, h->address());
 }
+
+TEST(UsbSim, StallFailsBeforeTheDeadline) {
+  auto p = shipped("silhouette-cameo-4");
+  p.buffer.bytes = 256;
+  simulators::SimOptions so;
+  so.speed_factor = 20;
+  so.backpressure = true;
+  so.faults.stall_after_bytes = 300;
+  USB_HARNESS_OR_SKIP(h, p, so);
+  const UsbRun r = run_usb(*h, p, job(8), std::chrono::seconds(8), std::chrono::milliseconds(700));
+  EXPECT_EQ(r.result.state, JobState::Failed);
+  EXPECT_NE(r.result.error.find("stall"), std::string::npos) << r.result.error;
+  EXPECT_LT(r.seconds, 8.0);
+  std::cerr << "    stall: " << r.result.error << " (" << r.seconds << " s)\n";
+}
+
+TEST(UsbSim, CancelStopsTheJob) {
+  const auto p = shipped("silhouette-cameo-4");
+  simulators::SimOptions so;
+  so.speed_factor = 1;
+  so.backpressure = true;
+  USB_HARNESS_OR_SKIP(h, p, so);
+  JobControl control;
+  const UsbRun r = run_usb(
+      *h, p, job(12), std::chrono::seconds(10), std::chrono::seconds(3),
+      [&control](const JobProgress& pr) {
+        if (pr.paths_sent >= 2) control.cancel();
+      },
+      &control);
+  EXPECT_EQ(r.result.state, JobState::Cancelled) << r.result.error;
+  EXPECT_LT(r.result.progress.paths_sent, 12u);
+  EXPECT_LT(r.seconds, 5.0);
+}
