@@ -24,6 +24,8 @@ struct CoverArgs {
   std::string material;
   double allowance_mm = 0;
   double sheet_width_mm = 500;
+  double nest_seconds = 0;
+  double spacing_mm = 2;
   double glue_mm = 0;
   double voxel_mm = 0;
   bool no_print = false;
@@ -69,12 +71,16 @@ nlohmann::json report_json(const CoverResult& r, const LoadResult& loaded, const
                       {"boundary_loops", p.boundary_loops}});
   j["charts"] = charts;
   j["seams"] = {{"count", r.flattening.seams.size()}, {"max_length_mismatch", r.flattening.max_length_mismatch}};
+  // Nested layouts run along x (the roll's length); the shelf layout along y.
+  const double roll_width = r.nesting ? r.layout.drawing.height_mm : r.layout.drawing.width_mm;
+  const double roll_length = r.nesting ? r.layout.drawing.width_mm : r.layout.drawing.height_mm;
   j["layout"] = {{"sheets",
-                  json::array({{{"width_mm", r.layout.drawing.width_mm},
-                                {"length_mm", r.layout.drawing.height_mm},
+                  json::array({{{"width_mm", roll_width},
+                                {"length_mm", roll_length},
                                 {"utilization", r.layout_utilization}}})},
-                 {"overlaps", 0},
-                 {"method", "shelf"},
+                 {"overlaps", r.nesting ? r.nesting->overlaps : 0},
+                 {"valid", r.nesting ? r.nesting->valid : true},
+                 {"method", r.nesting ? "nest" : "shelf"},
                  {"allowance_mm", a.allowance_mm}};
   if (r.print) {
     const OffsetResult& p = *r.print;
@@ -132,6 +138,8 @@ void run_cover_command(const CoverArgs& a, const GlobalOptions& g) {
   CoverOptions co;
   co.allowance_mm = a.allowance_mm;
   co.sheet_width_mm = a.sheet_width_mm;
+  co.nest_seconds = a.nest_seconds;
+  co.spacing_mm = a.spacing_mm;
   co.glue_mm = a.glue_mm;
   co.offset_voxel_mm = a.voxel_mm;
   co.make_print = !a.no_print;
@@ -170,8 +178,8 @@ void run_cover_command(const CoverArgs& a, const GlobalOptions& g) {
   } else {
     std::cout << "wrote " << out.string() << ": " << r.flattening.patches.size() << " patches from "
               << r.segmentation.charts.size() << " charts, worst seam mismatch "
-              << r.flattening.max_length_mismatch * 100 << " %, roll " << r.layout.drawing.width_mm << " x "
-              << r.layout.drawing.height_mm << " mm (" << r.layout_utilization * 100 << " % used)"
+              << r.flattening.max_length_mismatch * 100 << " %, roll " << (r.nesting ? r.layout.drawing.height_mm : r.layout.drawing.width_mm) << " mm wide, "
+              << (r.nesting ? r.layout.drawing.width_mm : r.layout.drawing.height_mm) << " mm used (" << r.layout_utilization * 100 << " % used)"
               << (r.print ? ", print offset " + std::to_string(r.print->thickness_mm) + " mm" : std::string(", no print"))
               << "\n";
   }
@@ -187,6 +195,9 @@ void register_cover(CLI::App& app, GlobalOptions& g) {
   sub->add_option("--material", args->material, "Material preset name or .xml file (default: the project's, felt)");
   sub->add_option("--allowance-mm", args->allowance_mm, "Seam allowance around each patch, mm")->capture_default_str();
   sub->add_option("--sheet-width-mm", args->sheet_width_mm, "Roll width, mm")->capture_default_str();
+  sub->add_option("--nest-seconds", args->nest_seconds, "Nesting time budget, s (0 = shelf layout; nesting real patches is experimental)")
+      ->capture_default_str();
+  sub->add_option("--spacing-mm", args->spacing_mm, "Gap between nested patches, mm")->capture_default_str();
   sub->add_option("--glue-mm", args->glue_mm, "Glue thickness added to the material's for the print offset, mm")
       ->capture_default_str();
   sub->add_option("--voxel-mm", args->voxel_mm, "Offset grid spacing, mm (0 = automatic)")->capture_default_str();

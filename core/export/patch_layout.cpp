@@ -1,6 +1,8 @@
 #include "core/export/patch_layout.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <numbers>
 #include <numeric>
 #include <string>
 
@@ -67,6 +69,48 @@ GridLayout grid_layout(const std::vector<PatchOutline>& ol, const GridLayoutOpti
     for (const auto& a : q.grain_arrow) mark.paths.push_back({moved(a), false});
     label.texts.push_back({q.label_pos + off, q.label_height_mm, 0, std::to_string(q.patch)});
     for (const SeamLabel& s : q.seam_labels) label.texts.push_back({s.pos + off, 2.0, s.angle_rad, s.text});
+  }
+  return g;
+}
+
+GridLayout placed_layout(const std::vector<PatchOutline>& ol, const std::vector<PatchTransform>& placed,
+                         double width_mm, double height_mm) {
+  GridLayout g;
+  Drawing& d = g.drawing;
+  d.layers = {{"cut", 0xD00000, 1, 0.2, {}, {}}, {"marking", 0x0050C0, 5, 0.15, {}, {}}, {"label", 0x008000, 3, 0.15, {}, {}}};
+  d.width_mm = width_mm;
+  d.height_mm = height_mm;
+  DrawLayer& cut = d.layers[0];
+  DrawLayer& mark = d.layers[1];
+  DrawLayer& label = d.layers[2];
+  for (const PatchTransform& t : placed) {
+    const double a = t.rotation_deg * std::numbers::pi / 180;
+    const double c = std::cos(a), s = std::sin(a);
+    auto map = [&](Vec2 p) {
+      if (t.mirrored) p.x = -p.x;
+      return Vec2{c * p.x - s * p.y + t.translation.x, s * p.x + c * p.y + t.translation.y};
+    };
+    auto moved = [&](const std::vector<Vec2>& v) {
+      std::vector<Vec2> r(v.size());
+      for (std::size_t i = 0; i < v.size(); ++i) r[i] = map(v[i]);
+      if (t.mirrored) std::reverse(r.begin(), r.end());  // keep counter-clockwise
+      return r;
+    };
+    if (t.outline < 0) {
+      mark.paths.push_back({moved({{0, 0}, {50, 0}, {50, 50}, {0, 50}}), true});
+      label.texts.push_back({map({25, 25}), 4, a, "50 mm"});
+      continue;
+    }
+    const PatchOutline& q = ol.at(static_cast<std::size_t>(t.outline));
+    // The offset that puts the patch's own origin where the transform puts it.
+    g.placements.push_back({q.patch, map({0, 0})});
+    cut.paths.push_back({moved(q.cut), true});
+    if (!q.fold.empty()) mark.paths.push_back({moved(q.fold), true});
+    for (const auto& n : q.notches) mark.paths.push_back({{map(n[0]), map(n[1])}, false});
+    for (const auto& ar : q.grain_arrow) mark.paths.push_back({moved(ar), false});
+    label.texts.push_back({map(q.label_pos), q.label_height_mm, t.mirrored ? 0 : a, std::to_string(q.patch)});
+    for (const SeamLabel& sl : q.seam_labels)
+      label.texts.push_back({map(sl.pos), 2.0, sl.angle_rad + a, sl.text});
   }
   return g;
 }

@@ -27,4 +27,18 @@ struct GridLayout {
 
 GridLayout grid_layout(const std::vector<PatchOutline>& outlines, const GridLayoutOptions& = {});
 
+/// Where the nester put one outline: mirrored (x → −x) if asked, rotated about the
+/// origin, then translated.
+struct PatchTransform {
+  int outline = -1;          ///< index into the outlines; −1: the 50 mm calibration square
+  double rotation_deg = 0;   ///< counter-clockwise, degrees
+  bool mirrored = false;
+  Vec2 translation;          ///< mm
+};
+
+/// The drawing of nested outlines on a sheet width_mm × height_mm (everything of each
+/// patch — cut, fold, notches, grain arrow, labels — moves with it).
+GridLayout placed_layout(const std::vector<PatchOutline>& outlines, const std::vector<PatchTransform>& placed,
+                         double width_mm, double height_mm);
+
 }  // namespace coverit

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <numbers>
 
 #include "core/common/error.hpp"
 #include "core/flatten/charts.hpp"
@@ -21,6 +22,91 @@ void check(const CoverOptions& o) {
   if (!(o.sheet_width_mm > 0) || !std::isfinite(o.sheet_width_mm))
     throw UserError("cover options", 0, "sheet_width_mm must be > 0 mm");
   if (!(o.offset_voxel_mm >= 0)) throw UserError("cover options", 0, "offset_voxel_mm must be ≥ 0 mm");
+  if (!(o.nest_seconds >= 0)) throw UserError("cover options", 0, "nest_seconds must be ≥ 0 s");
+  if (!(o.spacing_mm >= 0) || !(o.margin_mm >= 0))
+    throw UserError("cover options", 0, "spacing_mm and margin_mm must be ≥ 0 mm");
+  if (!(o.nest_simplify_mm > 0)) throw UserError("cover options", 0, "nest_simplify_mm must be > 0 mm");
+}
+
+// Douglas–Peucker on a closed polygon: keeps points farther than tol from the chords.
+std::vector<Vec2> simplify_closed(const std::vector<Vec2>& p, double tol) {
+  const std::size_t n = p.size();
+  if (n < 8) return p;
+  // Split at the point farthest from point 0, simplify both open chains.
+  std::size_t far = 0;
+  double best = -1;
+  for (std::size_t i = 1; i < n; ++i) {
+    const double d = (p[i] - p[0]).x * (p[i] - p[0]).x + (p[i] - p[0]).y * (p[i] - p[0]).y;
+    if (d > best) best = d, far = i;
+  }
+  std::vector<char> keep(n, 0);
+  keep[0] = keep[far] = 1;
+  std::vector<std::pair<std::size_t, std::size_t>> stack{{0, far}, {far, n}};
+  while (!stack.empty()) {
+    const auto [a, b] = stack.back();
+    stack.pop_back();
+    const Vec2 A = p[a], B = p[b % n];
+    const Vec2 ab = B - A;
+    const double len = std::sqrt(ab.x * ab.x + ab.y * ab.y);
+    double worst = -1;
+    std::size_t wi = a;
+    for (std::size_t i = a + 1; i < b; ++i) {
+      const Vec2 ap = p[i] - A;
+      const double d = len > 0 ? std::abs(ab.x * ap.y - ab.y * ap.x) / len : std::sqrt(ap.x * ap.x + ap.y * ap.y);
+      if (d > worst) worst = d, wi = i;
+    }
+    if (worst > tol) {
+      keep[wi] = 1;
+      stack.push_back({a, wi});
+      stack.push_back({wi, b});
+    }
+  }
+  std::vector<Vec2> r;
+  for (std::size_t i = 0; i < n; ++i)
+    if (keep[i]) r.push_back(p[i]);
+  return r.size() >= 3 ? r : p;
+}
+
+// Nests the outlines (and the 50 mm calibration square) on the roll.
+void nest_outlines(CoverResult& r, const CoverOptions& o) {
+  nest::Problem pb;
+  pb.name = "patches";
+  pb.container.width_mm = o.sheet_width_mm;
+  pb.spacing_mm = o.spacing_mm;
+  pb.margin_mm = o.margin_mm;
+  // Any rotation: quarter turns (continuous rotation multiplies the no-fit polygons the
+  // nester computes before its time budget applies).
+  nest::Rotations rot = r.material.any_rotation() ? nest::Rotations::step(90)
+                                                   : nest::Rotations::list(r.material.grain_rotations_deg);
+  for (const PatchOutline& q : r.outlines) {
+    // Simplify, then grow by the tolerance: the nested shape contains the cut line.
+    const std::vector<Vec2> hull = offset_polygon(simplify_closed(q.cut, o.nest_simplify_mm), o.nest_simplify_mm);
+    nest::Item it;
+    it.id = "patch " + std::to_string(q.patch);
+    for (const Vec2& v : hull) it.shape.push_back({v.x, v.y});
+    it.rotations = rot;
+    it.mirror = o.mirror && r.material.mirror_allowed();
+    pb.items.push_back(std::move(it));
+  }
+  nest::Item square;
+  square.id = "calibration square";
+  square.shape = {{0, 0}, {50, 0}, {50, 50}, {0, 50}};
+  pb.items.push_back(square);
+  nest::NestOptions no;
+  no.seconds = o.nest_seconds;
+  no.progress = o.progress;
+  r.nesting = nest::nest(pb, no);
+  for (const std::string& d : r.nesting->diagnostics) r.diagnostics.push_back("nest: " + d);
+  std::vector<PatchTransform> placed;
+  for (const nest::Placement& p : r.nesting->layout.placements) {
+    PatchTransform t;
+    t.outline = p.item < r.outlines.size() ? static_cast<int>(p.item) : -1;
+    t.rotation_deg = p.rotation_deg;
+    t.mirrored = p.mirrored;
+    t.translation = {p.translation.x, p.translation.y};
+    placed.push_back(t);
+  }
+  r.layout = placed_layout(r.outlines, placed, r.nesting->strip_length_mm, o.sheet_width_mm);
 }
 
 }  // namespace
@@ -68,9 +154,13 @@ CoverResult run_cover(const Mesh& mesh, const Project& project, const CoverOptio
   OutlineOptions oo;
   oo.seam_allowance_mm = o.allowance_mm;
   r.outlines = patch_outlines(r.flattening, oo);
-  GridLayoutOptions go;
-  go.sheet_width_mm = o.sheet_width_mm;
-  r.layout = grid_layout(r.outlines, go);
+  if (o.nest_seconds > 0) {
+    nest_outlines(r, o);
+  } else {
+    GridLayoutOptions go;
+    go.sheet_width_mm = o.sheet_width_mm;
+    r.layout = grid_layout(r.outlines, go);
+  }
   double patch_area = 0;
   for (const PatchOutline& p : r.outlines) patch_area += std::abs(polygon_area(p.cut));
   const double sheet = r.layout.drawing.width_mm * r.layout.drawing.height_mm;

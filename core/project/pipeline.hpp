@@ -14,6 +14,7 @@
 #include "core/guide/guide.hpp"
 #include "core/material/material.hpp"
 #include "core/mesh/mesh.hpp"
+#include "core/nest/nest.hpp"
 #include "core/print/offset.hpp"
 #include "core/project/project.hpp"
 #include "core/segment/segment.hpp"
@@ -26,7 +27,17 @@ struct CoverOptions {
   double glue_mm = 0.0;           ///< added to the material thickness for the offset, mm, ≥ 0
   double offset_voxel_mm = 0;     ///< offset grid spacing, mm; 0 = automatic
   double allowance_mm = 0;        ///< seam allowance around each patch, mm, ≥ 0
-  double sheet_width_mm = 500;    ///< roll width the patches are laid out on, mm, > 0
+  double sheet_width_mm = 500;    ///< roll width the patches are nested on, mm, > 0
+  /// Nesting time budget, s; 0 = shelf layout (the default for now: on real patch
+  /// outlines the nester's candidates still fail its own exact check and it falls back to
+  /// a valid but sparse row; see docs/nesting.md).
+  double nest_seconds = 0;
+  double spacing_mm = 2;          ///< gap between nested patches (kerf and handling), mm, ≥ 0
+  double margin_mm = 5;           ///< gap to the roll edges, mm, ≥ 0
+  bool mirror = false;            ///< allow mirrored patches (two-sided materials only)
+  /// Outlines are simplified (Douglas–Peucker) by this much, then grown by it, before
+  /// nesting, so the nested shape always contains the real one, mm, > 0.
+  double nest_simplify_mm = 0.5;
   ProgressFn progress;            ///< stages "segment", "flatten", "layout", "print", "guide"
 };
 
@@ -39,8 +50,9 @@ struct CoverResult {
   SegmentResult segmentation;
   FlattenResult flattening;
   std::vector<PatchOutline> outlines;
-  GridLayout layout;              ///< patches on the roll (shelf layout until nesting lands)
+  GridLayout layout;              ///< patches on the roll (nested; shelf layout if nesting is off)
   double layout_utilization = 0;  ///< patch area ÷ (roll width × used length)
+  std::optional<nest::NestResult> nesting;  ///< the nester's result (nullopt: shelf layout)
   std::optional<OffsetResult> print;  ///< nullopt when make_print is off or the mesh is open
   std::optional<Guide> guide;     ///< nullopt when make_guide is off
   CoverTimings timings;
