@@ -8,5 +8,7 @@ scripts/build.sh build
 (cd build && ctest --output-on-failure -j "$(nproc)")
 if [ "${COVERIT_SKIP_ASAN:-0}" != "1" ]; then
   scripts/build.sh build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCOVERIT_SANITIZE=address,undefined -DCOVERIT_BUILD_BENCH=OFF
-  (cd build-asan && ASAN_OPTIONS=detect_leaks=1 ctest --output-on-failure -j "$(nproc)")
+  # fontconfig's process-lifetime cache is not ours to free: tests/lsan_third_party.supp.
+  (cd build-asan && ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS="suppressions=$PWD/../tests/lsan_third_party.supp" \
+     ctest --output-on-failure -j "$(nproc)")
 fi
