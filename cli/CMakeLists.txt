@@ -1,6 +1,7 @@
 add_executable(coverit
   main.cpp
   cli_common.cpp
+  project_input.cpp
   commands/info.cpp
   commands/convert.cpp
   commands/cover.cpp

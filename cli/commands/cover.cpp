@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands/commands.hpp"
+#include "cli/project_input.hpp"
 #include "core/common/error.hpp"
 #include "core/export/drawing.hpp"
 #include "core/project/pipeline.hpp"
@@ -117,20 +118,10 @@ nlohmann::json report_json(const CoverResult& r, const LoadResult& loaded, const
 
 void run_cover_command(const CoverArgs& a, const GlobalOptions& g) {
   const auto t0 = std::chrono::steady_clock::now();
-  Project project;
-  fs::path mesh_path;
-  MeshInputOptions mesh_opts = a.mesh;
-  if (a.input.ends_with(".json")) {
-    project = load_project(a.input);
-    mesh_path = resolve_mesh_path(project, a.input);
-    if (!mesh_opts.size_mm) mesh_opts.size_mm = project.size_mm;
-    if (mesh_opts.unit.empty()) mesh_opts.unit = project.unit;
-  } else {
-    mesh_path = a.input;
-    project.mesh_file = fs::absolute(mesh_path).string();
-    project.size_mm = mesh_opts.size_mm;
-    project.unit = mesh_opts.unit;
-  }
+  ProjectInput in = project_for_input(a.input, a.mesh);
+  Project& project = in.project;
+  const fs::path& mesh_path = in.mesh_path;
+  const MeshInputOptions& mesh_opts = in.mesh;
   if (!a.material.empty()) project.material = a.material;
   const PdfOptions pdf = pdf_page(a.page);  // checks --page before the long stages
 

@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "cli/commands/commands.hpp"
+#include "cli/project_input.hpp"
 #include "core/common/error.hpp"
 #include "core/project/project.hpp"
 #include "core/segment/chart_lscm.hpp"
@@ -61,20 +62,10 @@ Vec3 parse_point(const std::string& s, const std::string& option) {
 
 void run_segment(const SegmentArgs& a, const GlobalOptions& g) {
   const auto t_total = std::chrono::steady_clock::now();
-  Project project;
-  fs::path mesh_path;
-  MeshInputOptions mesh_opts = a.mesh;
-  if (a.input.ends_with(".json")) {
-    project = load_project(a.input);
-    mesh_path = resolve_mesh_path(project, a.input);
-    if (!mesh_opts.size_mm) mesh_opts.size_mm = project.size_mm;
-    if (mesh_opts.unit.empty()) mesh_opts.unit = project.unit;
-  } else {
-    mesh_path = a.input;
-    project.mesh_file = fs::absolute(mesh_path).string();
-    project.size_mm = mesh_opts.size_mm;
-    project.unit = mesh_opts.unit;
-  }
+  ProjectInput in = project_for_input(a.input, a.mesh);
+  Project& project = in.project;
+  const fs::path& mesh_path = in.mesh_path;
+  const MeshInputOptions& mesh_opts = in.mesh;
   if (!a.material.empty()) project.material = a.material;
   MaterialOverrides& ov = project.material_overrides;
   if (a.dev_tolerance) ov.dev_tolerance = a.dev_tolerance;
