@@ -8,6 +8,7 @@
 #include <numeric>
 #include <optional>
 #include <queue>
+#include <set>
 #include <unordered_map>
 
 #include "core/common/error.hpp"
@@ -212,6 +213,8 @@ struct Flat {
   std::optional<ArapSolver> solver;       // first pass: ordinary boundary weight
   std::optional<ArapSolver> seam_solver;  // seam phase: strong weight on seam edges
   std::vector<Vec2> raw;  // ARAP output, 3D scale
+  std::vector<Vec2> lscm_raw;  // the LSCM start (oriented, roughly true scale), kept as a floor
+  double lscm_l2 = std::numeric_limits<double>::infinity();  // its L2 at true scale (inf: flipped)
   double scale = 1;       // raw × scale = true-scale uv (area match)
   std::vector<Vec2> uv;   // mm
   ChartDistortion dist;
@@ -273,6 +276,7 @@ FlattenResult flatten(const Charts& charts, const FlattenOptions& o) {
   if (!(o.stretch_headroom >= 0 && o.stretch_headroom < 1)) throw UserError("flatten options", 0, "stretch_headroom must be in [0, 1)");
   if (!(o.seam_goal_factor > 0 && o.seam_goal_factor <= 1)) throw UserError("flatten options", 0, "seam_goal_factor must be in (0, 1]");
   if (!(o.seam_weight >= 0)) throw UserError("flatten options", 0, "seam_weight must be >= 0");
+  if (!(o.seam_scale_slack >= 0)) throw UserError("flatten options", 0, "seam_scale_slack must be >= 0");
   FlattenResult res;
   const EdgeFaces ef(m);
   const Limits final_lim{o.material.stretch_limit, std::max(o.material.stretch_limit, o.material.max_linf_stretch),
@@ -302,6 +306,40 @@ FlattenResult flatten(const Charts& charts, const FlattenOptions& o) {
     queue.push_front({w.source, std::move(halves[0])});
   };
 
+  // LSCM start + ARAP refinement of one disk chart into f; returns an error text when
+  // LSCM fails (f is then unusable).
+  auto flatten_chart = [&](ChartMesh&& cm, Flat& f, int iterations) -> std::string {
+    CgalParamResult init = cgal_lscm(cm.vertices, cm.faces);
+    if (!init.ok) return init.error.empty() ? std::string("LSCM failed") : init.error;
+    f.chart = std::move(cm);
+    const auto& loop = f.chart.boundary_loops.front();
+    for (std::size_t i = 0; i < loop.size(); ++i) f.bedges.push_back({loop[i], loop[(i + 1) % loop.size()]});
+    f.raw = std::move(init.uv);
+    {  // LSCM's orientation and scale are arbitrary: make it positive and roughly true scale.
+      double a2 = 0, a3 = 0;
+      for (const Triangle& t : f.chart.faces) {
+        a2 += 0.5 * cross(f.raw[t[1]] - f.raw[t[0]], f.raw[t[2]] - f.raw[t[0]]);
+        a3 += 0.5 * norm(cross(f.chart.vertices[t[1]] - f.chart.vertices[t[0]], f.chart.vertices[t[2]] - f.chart.vertices[t[0]]));
+      }
+      const double s = a2 != 0 && a3 > 0 ? std::sqrt(a3 / std::abs(a2)) : 1;
+      for (Vec2& p : f.raw) p = Vec2{a2 < 0 ? -p.x : p.x, p.y} * s;
+    }
+    f.lscm_raw = f.raw;
+    rescale_and_measure(f);
+    if (f.dist.flipped == 0 && f.simple.simple) f.lscm_l2 = f.dist.l2_stretch;
+    ArapOptions ao;
+    ao.boundary_weight = o.boundary_weight;
+    f.solver.emplace(f.chart.vertices, f.chart.faces, f.bedges, ao);
+    f.solver->run(f.raw, iterations, o.arap_tolerance);
+    rescale_and_measure(f);
+    if (f.dist.l2_stretch > f.lscm_l2) {  // the refinement must not end above its own start
+      f.raw = f.lscm_raw;
+      rescale_and_measure(f);
+      ++res.lscm_kept;
+    }
+    return {};
+  };
+
   // First pass: LSCM + ARAP per chart, split until valid under the first-pass limits.
   auto process_queue = [&] {
     while (!queue.empty()) {
@@ -323,35 +361,17 @@ FlattenResult flatten(const Charts& charts, const FlattenOptions& o) {
                                " faces is not a disk (" + cm.why_not_disk() + ") and was left out");
         continue;
       }
-      CgalParamResult init = cgal_lscm(cm.vertices, cm.faces);
-      if (!init.ok) {
-        if (can_split) {
-          split(std::move(w), 0, init.error);
-          continue;
-        }
-        res.warnings.push_back("chart " + std::to_string(w.source) + ": " + init.error);
-        continue;
-      }
       Flat f;
       f.source = w.source;
-      f.chart = std::move(cm);
-      const auto& loop = f.chart.boundary_loops.front();
-      for (std::size_t i = 0; i < loop.size(); ++i) f.bedges.push_back({loop[i], loop[(i + 1) % loop.size()]});
-      f.raw = std::move(init.uv);
-      {  // LSCM's orientation and scale are arbitrary: make it positive and roughly true scale.
-        double a2 = 0, a3 = 0;
-        for (const Triangle& t : f.chart.faces) {
-          a2 += 0.5 * cross(f.raw[t[1]] - f.raw[t[0]], f.raw[t[2]] - f.raw[t[0]]);
-          a3 += 0.5 * norm(cross(f.chart.vertices[t[1]] - f.chart.vertices[t[0]], f.chart.vertices[t[2]] - f.chart.vertices[t[0]]));
+      const std::string init_error = flatten_chart(std::move(cm), f, o.arap_iterations);
+      if (!init_error.empty()) {
+        if (can_split) {
+          split(std::move(w), 0, init_error);
+          continue;
         }
-        const double s = a2 != 0 && a3 > 0 ? std::sqrt(a3 / std::abs(a2)) : 1;
-        for (Vec2& p : f.raw) p = Vec2{a2 < 0 ? -p.x : p.x, p.y} * s;
+        res.warnings.push_back("chart " + std::to_string(w.source) + ": " + init_error);
+        continue;
       }
-      ArapOptions ao;
-      ao.boundary_weight = o.boundary_weight;
-      f.solver.emplace(f.chart.vertices, f.chart.faces, f.bedges, ao);
-      f.solver->run(f.raw, o.arap_iterations, o.arap_tolerance);
-      rescale_and_measure(f);
       const std::string problem = problem_of(f, first_lim);
       if (!problem.empty() && can_split) {
         split(std::move(w), worst_face_of(f), problem);
@@ -359,6 +379,76 @@ FlattenResult flatten(const Charts& charts, const FlattenOptions& o) {
       }
       faces_done += w.faces.size();
       done.push_back(std::move(f));
+    }
+  };
+
+  // Splitting leaves small pieces; merge each piece under o.merge_below_area (share of the
+  // mesh area) into the neighbour it shares the longest boundary with, where the union
+  // is still a disk that flattens within the first-pass limits. Smallest first; the
+  // adjacency is rebuilt after every merge; failed pairs are not tried again.
+  auto merge_pieces = [&] {
+    if (!(o.merge_below_area > 0) || done.size() < 2) return;
+    double total_area = 0;
+    for (const Flat& f : done) total_area += f.dist.area_3d;
+    std::set<std::array<std::size_t, 4>> failed;  // (faces, min face) of both sides
+    auto ident = [&](const Flat& f) {
+      return std::pair<std::size_t, std::size_t>{f.chart.faces.size(), *std::min_element(f.chart.to_global_face.begin(), f.chart.to_global_face.end())};
+    };
+    std::vector<int> fp(m.num_faces(), -1);
+    for (std::size_t trials = 0; trials < o.max_merge_trials;) {
+      std::fill(fp.begin(), fp.end(), -1);
+      for (std::size_t p = 0; p < done.size(); ++p)
+        for (std::uint32_t g : done[p].chart.to_global_face) fp[g] = static_cast<int>(p);
+      std::vector<std::size_t> order(done.size());
+      std::iota(order.begin(), order.end(), 0);
+      std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return done[a].dist.area_3d < done[b].dist.area_3d; });
+      bool merged = false;
+      for (std::size_t p : order) {
+        if (done[p].dist.area_3d >= o.merge_below_area * total_area) break;
+        std::unordered_map<int, double> shared;  // neighbour patch -> shared boundary length
+        for (std::uint32_t g : done[p].chart.to_global_face)
+          for (int c = 0; c < 3; ++c) {
+            const VertexIndex a = m.faces[g][c], b = m.faces[g][(c + 1) % 3];
+            const std::int64_t h = ef.other(a, b, g);
+            if (h >= 0 && fp[static_cast<std::size_t>(h)] >= 0 && fp[static_cast<std::size_t>(h)] != static_cast<int>(p))
+              shared[fp[static_cast<std::size_t>(h)]] += norm(m.vertices[a] - m.vertices[b]);
+          }
+        std::vector<std::pair<double, int>> cands;
+        for (const auto& [q, len] : shared) cands.push_back({-len, q});
+        std::sort(cands.begin(), cands.end());
+        for (const auto& [neg_len, q] : cands) {
+          const auto ip = ident(done[p]), iq = ident(done[static_cast<std::size_t>(q)]);
+          const std::array<std::size_t, 4> key{std::min(ip, iq).first, std::min(ip, iq).second, std::max(ip, iq).first, std::max(ip, iq).second};
+          if (failed.count(key)) continue;
+          ++trials;
+          std::vector<std::uint32_t> faces = done[static_cast<std::size_t>(q)].chart.to_global_face;
+          faces.insert(faces.end(), done[p].chart.to_global_face.begin(), done[p].chart.to_global_face.end());
+          ChartMesh cm = extract_chart(m, faces);
+          Flat f;
+          f.source = done[static_cast<std::size_t>(q)].source;
+          if (cm.components == 1 && cm.is_disk() && flatten_chart(std::move(cm), f, o.merge_trial_iterations).empty() &&
+              problem_of(f, first_lim).empty()) {
+            if (o.arap_iterations > o.merge_trial_iterations) {  // polish the accepted union
+              const std::vector<Vec2> before = f.raw;
+              f.solver->run(f.raw, o.arap_iterations - o.merge_trial_iterations, o.arap_tolerance);
+              rescale_and_measure(f);
+              if (!problem_of(f, first_lim).empty() || f.dist.l2_stretch > f.lscm_l2) {
+                f.raw = before;
+                rescale_and_measure(f);
+              }
+            }
+            done[static_cast<std::size_t>(q)] = std::move(f);
+            done.erase(done.begin() + static_cast<std::ptrdiff_t>(p));
+            ++res.merged_pieces;
+            merged = true;
+            break;
+          }
+          failed.insert(key);
+          if (trials >= o.max_merge_trials) break;
+        }
+        if (merged || trials >= o.max_merge_trials) break;
+      }
+      if (!merged) break;
     }
   };
 
@@ -491,17 +581,66 @@ FlattenResult flatten(const Charts& charts, const FlattenOptions& o) {
         for (double& t : all_targets[p]) t /= f.scale;  // back to the solver's (raw) scale
         f.seam_solver->set_boundary_targets(all_targets[p]);
         f.seam_solver->run(f.raw, o.seam_iterations, 0);
-        rescale_and_measure(f, 0.8 * o.area_tolerance);
+        rescale_and_measure(f, std::min(o.seam_scale_slack, 0.8 * o.area_tolerance));
       }
       ++res.seam_rounds;
     }
     res.max_length_mismatch = measure_seams();
   };
+  // Seam matching may leave a patch with more L2 stretch than plain LSCM gives it: move
+  // such a patch toward its LSCM start (blend t, then rescale) as far as its seams stay
+  // within the mismatch limit, keeping the blend with the lowest L2 that stays valid.
+  auto lscm_floor = [&] {
+    if (!o.lscm_floor) return;
+    for (std::size_t p = 0; p < done.size(); ++p) {
+      Flat& f = done[p];
+      if (!(f.dist.l2_stretch > f.lscm_l2) || f.lscm_raw.size() != f.raw.size()) continue;
+      const std::vector<Vec2> seam_raw = f.raw;
+      const double seam_scale = f.scale;
+      auto seams_ok = [&] {
+        for (std::size_t e = 0; e < f.bedges.size(); ++e)
+          if (seam_of[p][e] >= 0) {
+            const Seam& s = res.seams[static_cast<std::size_t>(seam_of[p][e])];
+            double la = 0, lb = 0;
+            for (std::size_t i = 0; i < s.edges_a.size(); ++i) {
+              la += edge_len(static_cast<std::size_t>(s.patch_a), s.edges_a[i]);
+              lb += edge_len(static_cast<std::size_t>(s.patch_b), s.edges_b[i]);
+            }
+            const double mean = 0.5 * (la + lb);
+            if (mean > 0 && std::abs(la - lb) / mean > o.max_seam_mismatch) return false;
+          }
+        return true;
+      };
+      double best_t = 0, best_l2 = f.dist.l2_stretch;
+      const bool was_within = problem_of(f, final_lim).empty();
+      for (double t : {1.0, 0.75, 0.5, 0.25, 0.125}) {
+        for (std::size_t i = 0; i < f.raw.size(); ++i) f.raw[i] = seam_raw[i] * (1 - t) + f.lscm_raw[i] * t;
+        f.scale = seam_scale;
+        rescale_and_measure(f);
+        if (f.dist.flipped == 0 && f.simple.simple && f.dist.l2_stretch < best_l2 && seams_ok() &&
+            (!was_within || problem_of(f, final_lim).empty())) {
+          best_t = t;
+          best_l2 = f.dist.l2_stretch;
+        }
+      }
+      for (std::size_t i = 0; i < f.raw.size(); ++i) f.raw[i] = seam_raw[i] * (1 - best_t) + f.lscm_raw[i] * best_t;
+      f.scale = seam_scale;
+      if (best_t > 0) {
+        rescale_and_measure(f);
+        ++res.lscm_floored;
+      } else {
+        rescale_and_measure(f, std::min(o.seam_scale_slack, 0.8 * o.area_tolerance));
+      }
+    }
+    res.max_length_mismatch = measure_seams();
+  };
 
   process_queue();
+  merge_pieces();
   for (int pass = 0;; ++pass) {
     build_seams();
     seam_phase();
+    lscm_floor();
     if (pass >= o.revalidation_passes) break;
     // Validate again against the material's own limits: split what went over.
     std::vector<Flat> kept;

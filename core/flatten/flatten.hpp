@@ -48,7 +48,19 @@ struct FlattenOptions {
   /// flipped/overlapped) is split, re-flattened, and the seams are matched again.
   int revalidation_passes = 6;
   double area_tolerance = 0.005;     ///< |2D area / 3D area − 1| allowed (after scaling it is ~0)
+  /// Seam phase: a patch keeps its scale (so matched seam lengths stay matched) while its
+  /// |2D/3D area − 1| stays within this, unitless; beyond it the patch is rescaled to true
+  /// area. Small values keep L2 stretch near its area-true value (L2 grows with √area ratio).
+  double seam_scale_slack = 0.0005;
+  /// After seam matching, move a patch whose L2 went above plain LSCM's back toward its
+  /// LSCM start as far as its seams stay within max_seam_mismatch.
+  bool lscm_floor = true;
   std::size_t max_splits = 5000;     ///< safety cap on chart splits
+  /// After splitting, patches smaller than this share of the mesh area are merged into a
+  /// neighbour where the union still flattens within the limits (0: never), unitless.
+  double merge_below_area = 0.05;
+  std::size_t max_merge_trials = 2000;  ///< cap on merge attempts (each one flattens a union)
+  int merge_trial_iterations = 30;      ///< ARAP iterations of a merge attempt (an accepted one gets the rest)
   /// 3D direction of the material's grain (nap of fur, run of felt): each patch is
   /// rotated so it points +y in 2D. Zero: no grain, patches keep their principal axis on y.
   Vec3 grain_direction{0, 0, 1};
@@ -111,6 +123,9 @@ struct FlattenResult {
   std::size_t invalid_patches = 0;         ///< patches left invalid (could not split further)
   int seam_rounds = 0;                     ///< seam-matching rounds done (all passes)
   int revalidation_splits = 0;             ///< patches split after a seam phase went over the limits
+  int merged_pieces = 0;  ///< split pieces merged back into a neighbour
+  int lscm_kept = 0;      ///< patches whose ARAP refinement ended above its LSCM start (the start was kept)
+  int lscm_floored = 0;   ///< patches moved back toward LSCM after seam matching had raised their L2 above it
   std::vector<std::string> warnings;
 };
 

@@ -7,10 +7,13 @@
 #include <numbers>
 
 #include "core/common/error.hpp"
+#include "core/flatten/cgal_param.hpp"
 #include "core/flatten/charts.hpp"
+#include "core/flatten/distortion.hpp"
 #include "core/flatten/flatten.hpp"
 #include "core/flatten/outline.hpp"
 #include "core/material/material.hpp"
+#include "core/mesh/mesh_io.hpp"
 #include "tests/support/standin_charts.hpp"
 #include "tests/support/test_support.hpp"
 
@@ -201,6 +204,9 @@ TEST(Flatten, PatchesOverTheLimitAfterSeamsAreSplitAgain) {
   FlattenOptions o;
   o.material = find_material("paper");
   o.stretch_headroom = 0;
+  o.seam_scale_slack = o.area_tolerance;  // let the seam phase drift in scale, so it goes over
+  o.merge_below_area = 0;
+  o.lscm_floor = false;  // (the floor can bring such a patch back within the limits)
   const FlattenResult r = flatten({m, standin::sphere_octants(m)}, o);
   EXPECT_GE(r.revalidation_splits, 1);  // 8 today
   for (const Patch& p : r.patches) {
@@ -209,4 +215,55 @@ TEST(Flatten, PatchesOverTheLimitAfterSeamsAreSplitAgain) {
   }
   EXPECT_EQ(r.invalid_patches, 0u);
   EXPECT_LE(r.max_length_mismatch, 0.005);
+}
+
+// Many small normal-cone charts on the bunny: the merge pass puts pieces back together
+// where the union still flattens within the felt limits, so there are far fewer patches,
+// every one valid, and the area is kept.
+TEST(Flatten, SmallPiecesAreMergedWhereTheUnionStaysValid) {
+  LoadOptions lo;
+  lo.size_mm = 100;
+  const Mesh m = load_mesh(test::mesh_path("bunny.obj"), lo).mesh;
+  const std::vector<int> ids = standin::charts_by_normal(m, 20);
+  FlattenOptions o;
+  o.material = find_material("felt");
+  FlattenOptions off = o;
+  off.merge_below_area = 0;
+  const FlattenResult merged = flatten({m, ids}, o);
+  const FlattenResult plain = flatten({m, ids}, off);
+  EXPECT_EQ(plain.merged_pieces, 0);
+  EXPECT_GT(merged.merged_pieces, 0);
+  EXPECT_LT(2 * merged.patches.size(), plain.patches.size());
+  EXPECT_EQ(merged.invalid_patches, 0u);
+  EXPECT_EQ(merged.flipped_triangles, 0u);
+  EXPECT_EQ(merged.self_overlapping, 0u);
+  EXPECT_LE(merged.max_length_mismatch, o.max_seam_mismatch);
+  std::size_t faces = 0;
+  for (const Patch& p : merged.patches) {
+    faces += p.faces.size();
+    EXPECT_TRUE(p.valid) << p.problem;
+    EXPECT_LE(p.distortion.l2_stretch, o.material.stretch_limit);
+  }
+  EXPECT_EQ(faces, m.num_faces());  // every face in exactly one patch
+  EXPECT_NEAR(total_area(m, merged), total_area(m, plain), 0.01 * total_area(m, plain));
+}
+
+// The refinement never ends above plain LSCM on the same patch (beyond round-off): ARAP
+// that ends higher keeps its LSCM start, and seam matching is pulled back toward it.
+TEST(Flatten, NoPatchEndsAbovePlainLscm) {
+  const Mesh m = standin::sphere(25, 48, 24);
+  FlattenOptions o;
+  o.material = find_material("felt");
+  const FlattenResult r = flatten({m, standin::sphere_octants(m)}, o);
+  ASSERT_FALSE(r.patches.empty());
+  for (const Patch& p : r.patches) {
+    const ChartMesh c = extract_chart(m, p.faces);
+    CgalParamResult u = cgal_lscm(c.vertices, c.faces);
+    ASSERT_TRUE(u.ok);
+    ChartDistortion d0 = chart_distortion(c.vertices, c.faces, u.uv);
+    const double k = std::sqrt(std::abs(d0.area_3d / d0.area_2d));
+    for (Vec2& q : u.uv) q = Vec2{d0.area_2d < 0 ? -q.x : q.x, q.y} * k;
+    const ChartDistortion d = chart_distortion(c.vertices, c.faces, u.uv);
+    EXPECT_LE(p.distortion.l2_stretch, d.l2_stretch + 1e-4) << "patch " << p.id;
+  }
 }
