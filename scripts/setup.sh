@@ -17,7 +17,10 @@ APT_PACKAGES=(
   libcgal-demo
   libpolyclipping-dev libcairo2-dev
   poppler-utils
+  prusa-slicer
 )
+# prusa-slicer: the slicing engine (core/print/slicer.hpp), run headless as a
+# subprocess; ~40 packages, ~100 MB download, about a minute with --no-install-recommends.
 # Node.js and npm fetch the npm test meshes (and later build the web UI); take Debian's
 # only where the machine has none.
 command -v node >/dev/null || APT_PACKAGES+=(nodejs)

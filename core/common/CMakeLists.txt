@@ -1,4 +1,5 @@
 target_sources(coverit_core PRIVATE
   error.cpp
   units.cpp
+  subprocess.cpp
 )

@@ -9,4 +9,5 @@ target_sources(coverit_core PRIVATE
   hausdorff.cpp
   simplify.cpp
   edge_collapse.cpp
+  slicer.cpp
 )

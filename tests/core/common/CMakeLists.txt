@@ -1,0 +1,1 @@
+coverit_add_test(test_core_common_subprocess subprocess_test.cpp)
