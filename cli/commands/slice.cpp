@@ -20,6 +20,7 @@ struct SliceArgs {
   std::optional<double> layer_height, nozzle_temp, bed_temp;
   double timeout_s = 300;
   bool json = false;
+  bool y_up = false;
 };
 
 // "X,Y" or "X,Y,Z" in mm.
@@ -74,6 +75,7 @@ void run_slice(const SliceArgs& a, const GlobalOptions& g) {
   o.engine = a.engine;
   o.timeout_s = a.timeout_s;
   o.output = a.out;
+  o.up = a.y_up ? UpAxis::Y : UpAxis::Z;
   if (g.verbose) {
     o.progress = [](std::string_view stage, double f) {
       std::fprintf(stderr, "\r%-40s %3.0f%%", std::string(stage).substr(0, 40).c_str(), 100 * f);
@@ -142,6 +144,7 @@ void register_slice(CLI::App& app, GlobalOptions& g) {
   sub->add_option("--engine", args->engine, "PrusaSlicer executable (default: $COVERIT_PRUSA_SLICER, else prusa-slicer on PATH)")
       ->type_name("PATH");
   sub->add_option("--timeout", args->timeout_s, "Stop the engine after this many seconds (default 300)")->type_name("S");
+  sub->add_flag("--y-up", args->y_up, "The model's +Y is up (OBJ convention, the bunny): stand it on the bed");
   sub->add_flag("--json", args->json, "Print one JSON object");
   sub->callback([args, &g] { run_slice(*args, g); });
 }

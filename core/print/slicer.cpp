@@ -425,6 +425,8 @@ SliceResult slice(const fs::path& model, const SlicerSettings& s, const SliceOpt
   } catch (const UserError& e) {
     throw SliceError(SliceErrorKind::BadModel, std::string("bad model: ") + e.what());
   }
+  if (o.up == UpAxis::Y)
+    for (Vec3& v : loaded.mesh.vertices) v = Vec3{v.x, -v.z, v.y};  // +90° about X: +Y becomes +Z
   SliceResult r;
   r.engine = engine;
   r.model_bbox = bounding_box(loaded.mesh);
@@ -450,18 +452,20 @@ SliceResult slice(const fs::path& model, const SlicerSettings& s, const SliceOpt
   write_file_atomically(ini, config);
   fs::path input = fs::absolute(model);
   const MeshFormat fmt = loaded.format;
-  if (fmt != MeshFormat::Stl && fmt != MeshFormat::ThreeMf) {
-    // PrusaSlicer reads STL, 3MF, OBJ and AMF; ours are converted so units stay ours.
+  if ((fmt != MeshFormat::Stl && fmt != MeshFormat::ThreeMf) || o.up != UpAxis::Z) {
+    // PrusaSlicer reads STL, 3MF, OBJ and AMF; ours are converted so units stay ours,
+    // and a turned model is handed over as turned.
     input = work.path() / "model.3mf";
     write_file_atomically(input, write_3mf(loaded.mesh));
-    r.diagnostics.push_back("converted " + name + " to 3MF for the engine");
+    if (fmt != MeshFormat::Stl && fmt != MeshFormat::ThreeMf) r.diagnostics.push_back("converted " + name + " to 3MF for the engine");
+    if (o.up == UpAxis::Y) r.diagnostics.push_back("turned +90 degrees about X (Y up)");
   }
 
   // Run ----------------------------------------------------------------------------------
   std::deque<std::string> tail;
   constexpr std::size_t kTailLines = 12;
   bool cancelled = false;
-  bool engine_said_too_large = false, engine_said_bad_model = false;
+  bool engine_said_too_large = false, engine_said_bad_model = false, engine_said_empty_first_layer = false;
   double last_fraction = 0;
   SubprocessOptions so;
   so.timeout_s = o.timeout_s;
@@ -472,6 +476,7 @@ SliceResult slice(const fs::path& model, const SlicerSettings& s, const SliceOpt
     if (contains(line, "could not fit on the bed")) engine_said_too_large = true;
     if (contains(line, "Loading of a model file failed") || contains(line, "No such file") || contains(line, "stl_open"))
       engine_said_bad_model = true;
+    if (contains(line, "no extrusions in the first layer")) engine_said_empty_first_layer = true;
     if (contains(line, "] [warning]")) r.engine_warnings.emplace_back(line);
     tail.emplace_back(line);
     if (tail.size() > kTailLines) tail.pop_front();
@@ -502,9 +507,7 @@ SliceResult slice(const fs::path& model, const SlicerSettings& s, const SliceOpt
     case SubprocessEnd::Cancelled:
       throw Cancelled();
     case SubprocessEnd::TimedOut: {
-      char secs[32];
-      std::snprintf(secs, sizeof secs, "%g", o.timeout_s);
-      throw SliceError(SliceErrorKind::Timeout, "PrusaSlicer took longer than the timeout of " + std::string(secs) + " s slicing " +
+      throw SliceError(SliceErrorKind::Timeout, "PrusaSlicer took longer than the timeout of " + num(o.timeout_s) + " s slicing " +
                                                      name + " and was stopped" + (t.empty() ? "" : "; its last output:" + t),
                        tail_v);
     }
@@ -522,6 +525,11 @@ SliceResult slice(const fs::path& model, const SlicerSettings& s, const SliceOpt
     if (engine_said_too_large)
       throw SliceError(SliceErrorKind::TooLarge, name + ": PrusaSlicer says the objects could not fit on the bed (" + mm(s.bed_x_mm) +
                                                      " x " + mm(s.bed_y_mm) + " mm)", tail_v);
+    if (engine_said_empty_first_layer)
+      throw SliceError(SliceErrorKind::BadModel, name + ": nothing of the model lies on the bed in the first layer (PrusaSlicer: " +
+                                                     "no extrusions in the first layer); it needs a flat face down" +
+                                                     (o.up == UpAxis::Z ? " (is it a Y-up model? slice it with up = Y)" : ""),
+                       tail_v);
     if (engine_said_bad_model)
       throw SliceError(SliceErrorKind::BadModel, name + ": PrusaSlicer could not read the model" + (t.empty() ? "" : ":" + t), tail_v);
     throw SliceError(SliceErrorKind::EngineFailed, "PrusaSlicer failed (exit status " + std::to_string(run.exit_code) + ") slicing " +

@@ -113,6 +113,12 @@ std::string to_string(InfillPattern p);     ///< PrusaSlicer's names: "gyroid", 
 std::optional<FirmwareFlavour> parse_firmware_flavour(std::string_view s);
 std::optional<InfillPattern> parse_infill_pattern(std::string_view s);
 
+/// Which axis of the model file points up on the printer.
+enum class UpAxis {
+  Z,  ///< as written (STL/3MF convention)
+  Y,  ///< +Y is up (OBJ/glTF convention, e.g. the Stanford bunny): turned +90° about X
+};
+
 struct SliceOptions {
   /// The engine's executable. Empty: $COVERIT_PRUSA_SLICER if set, else `prusa-slicer`
   /// on $PATH.
@@ -129,6 +135,8 @@ struct SliceOptions {
   const std::atomic<bool>* cancel = nullptr;
   /// Check the model's size against the bed before running the engine.
   bool check_fit = true;
+  /// The model's up axis; a Y-up model is rotated so that it stands on the bed.
+  UpAxis up = UpAxis::Z;
 };
 
 struct SliceResult {
@@ -142,7 +150,7 @@ struct SliceResult {
   double filament_g = 0;              ///< filament mass used, g (0 when density is 0)
   std::size_t layer_count = 0;        ///< ";LAYER_CHANGE" comments
   std::vector<double> layer_z_mm;     ///< Z of every layer (";Z:" comments), mm
-  BoundingBox model_bbox;             ///< the model as loaded, mm
+  BoundingBox model_bbox;             ///< the model as loaded (and turned up), mm
   std::size_t gcode_lines = 0;        ///< lines in the G-code file
   std::vector<std::string> engine_warnings;  ///< the engine's "[warning]" lines
   std::vector<std::string> diagnostics;      ///< what we noticed
@@ -151,7 +159,7 @@ struct SliceResult {
 
 enum class SliceErrorKind {
   EngineMissing,  ///< no executable: says how to install PrusaSlicer
-  BadModel,       ///< missing, unreadable or empty model (ours or the engine's verdict)
+  BadModel,       ///< missing, unreadable or empty model, or nothing on the first layer
   TooLarge,       ///< the model does not fit on the bed or under the height
   Timeout,        ///< the engine ran past SliceOptions::timeout_s and was killed
   Crashed,        ///< the engine died by a signal

@@ -277,12 +277,14 @@ TEST(Slicer, StlAndOtherFormatsSliceTheSameLayers) {
 }
 
 TEST(Slicer, SlicesTheBunnyPrint) {
-  // The print of the main job: the bunny at 100 mm, offset inward by 1.5 mm of felt.
+  // The print of the main job: the bunny at 100 mm, offset inward by 1.5 mm of felt,
+  // standing on its base (the file is Y-up).
   LoadOptions lo;
   lo.size_mm = 100;
   const Mesh bunny = load_mesh(test::mesh_path("bunny.obj"), lo).mesh;
   OffsetOptions oo;
   oo.thickness_mm = 1.5;
+  oo.voxel_mm = 1.0;
   oo.check_self_intersections = false;
   const OffsetResult print = inward_offset(bunny, oo);
   ASSERT_FALSE(print.mesh.faces.empty());
@@ -291,10 +293,13 @@ TEST(Slicer, SlicesTheBunnyPrint) {
   SlicerSettings s;
   s.layer_height_mm = 0.3;
   s.first_layer_height_mm = 0.3;
-  const SliceResult r = slice(dir / "bunny-print.3mf", s);
-  const Vec3 size = bounding_box(print.mesh).size();
-  EXPECT_NEAR(r.layer_z_mm.back(), size.z, 0.31);
-  EXPECT_NEAR(static_cast<double>(r.layer_count), size.z / 0.3, 2);
+  SliceOptions o;
+  o.up = UpAxis::Y;
+  const SliceResult r = slice(dir / "bunny-print.3mf", s, o);
+  const double height = bounding_box(print.mesh).size().y;  // Y is up in the file
+  EXPECT_NEAR(r.model_bbox.size().z, height, 1e-9);
+  EXPECT_NEAR(r.layer_z_mm.back(), height, 0.31);
+  EXPECT_NEAR(static_cast<double>(r.layer_count), height / 0.3, 2);
   EXPECT_GT(r.estimated_time_s, 600);
   EXPECT_GT(r.filament_g, 5);
 }
@@ -354,6 +359,14 @@ TEST(Slicer, BadModelsAreNamed) {
   const SliceError junk = slice_error([&] { slice(dir / "junk.stl", {}); });
   EXPECT_EQ(junk.kind(), SliceErrorKind::BadModel);
   EXPECT_NE(std::string(junk.what()).find("junk.stl"), std::string::npos) << junk.what();
+  // An octahedron on its tip: nothing to print on the first layer (the engine refuses).
+  Mesh tip;
+  tip.vertices = {{0, 0, 0}, {10, 0, 10}, {0, 10, 10}, {-10, 0, 10}, {0, -10, 10}, {0, 0, 20}};
+  tip.faces = {{0, 2, 1}, {0, 3, 2}, {0, 4, 3}, {0, 1, 4}, {5, 1, 2}, {5, 2, 3}, {5, 3, 4}, {5, 4, 1}};
+  save_mesh(tip, dir / "tip.stl");
+  const SliceError first = slice_error([&] { slice(dir / "tip.stl", {}); });
+  EXPECT_EQ(first.kind(), SliceErrorKind::BadModel) << first.what();
+  EXPECT_NE(std::string(first.what()).find("first layer"), std::string::npos) << first.what();
 }
 
 TEST(Slicer, HangingEngineTimesOutAndLeavesNoProcess) {
