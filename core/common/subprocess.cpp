@@ -12,6 +12,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
 #include <system_error>
 
@@ -55,6 +57,7 @@ void make_pipe(Fd& read_end, Fd& write_end) {
 struct LineSplitter {
   std::string buf;
   bool last_was_cr = false;
+  bool just_cut = false;  // a long line was cut: its '\n' ends nothing more
   bool from_stderr = false;
   std::size_t max_bytes = 0;
   const std::function<void(std::string_view, bool)>* sink = nullptr;
@@ -72,11 +75,16 @@ struct LineSplitter {
       }
       last_was_cr = (c == '\r');
       if (c == '\n' || c == '\r') {
-        emit();
+        if (!(just_cut && buf.empty())) emit();
+        just_cut = false;
         continue;
       }
+      just_cut = false;
       buf.push_back(c);
-      if (buf.size() >= max_bytes) emit();
+      if (buf.size() >= max_bytes) {
+        emit();
+        just_cut = true;
+      }
     }
   }
   void finish() {
@@ -131,6 +139,28 @@ int reap(pid_t pid) {
     if (::waitpid(pid, &status, 0) == pid) return status;
     if (errno != EINTR) return -1;
   }
+}
+
+// True while a process of group `pgid` runs (zombies do not count: they hold nothing,
+// and the one who reaps them is not always us).
+bool group_has_live_members(pid_t pgid) {
+  if (::kill(-pgid, 0) != 0 && errno == ESRCH) return false;
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc", ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.empty() || name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream in(entry.path() / "stat");
+    std::string stat;
+    if (!std::getline(in, stat)) continue;
+    const auto close = stat.rfind(')');
+    if (close == std::string::npos) continue;
+    std::istringstream rest(stat.substr(close + 1));
+    char state = 0;
+    long ppid = 0, pgrp = 0;
+    if (!(rest >> state >> ppid >> pgrp)) continue;
+    if (pgrp == pgid && state != 'Z' && state != 'X') return true;
+  }
+  return false;
 }
 
 std::vector<std::string> child_environment(const std::vector<std::string>& unset) {
@@ -235,6 +265,10 @@ SubprocessResult run_subprocess(const std::vector<std::string>& argv, const Subp
   so.finish();
   se.finish();
   const int status = reap(pid);
+  // SIGKILL is delivered at once but a process takes a moment to die: return only when
+  // none of the group runs any more (bounded, in case one is stuck in the kernel).
+  const auto settle = Clock::now() + std::chrono::seconds(2);
+  while (group_has_live_members(pid) && Clock::now() < settle) ::usleep(2000);
   r.elapsed_s = std::chrono::duration<double>(Clock::now() - start).count();
   if (!killed) {
     if (status >= 0 && WIFEXITED(status)) {
