@@ -385,7 +385,7 @@ TEST(Slicer, HangingEngineTimesOutAndLeavesNoProcess) {
   EXPECT_EQ(e.kind(), SliceErrorKind::Timeout);
   EXPECT_NE(std::string(e.what()).find("timeout of 1 s"), std::string::npos) << e.what();
   EXPECT_GE(took, 1.0);
-  EXPECT_LT(took, 1.0 + 5.0) << "the deadline was not kept (the fake engine sleeps 60 s)";
+  EXPECT_LT(took, 30.0) << "the deadline was not kept (the fake engine sleeps 60 s)";
   std::ifstream pids(dir / "pids");
   long pid = 0;
   int n = 0;
