@@ -18,6 +18,7 @@ APT_PACKAGES=(
   libpolyclipping-dev libcairo2-dev
   poppler-utils
   prusa-slicer
+  librsvg2-bin inkscape chromium
 )
 # prusa-slicer: the slicing engine (core/print/slicer.hpp), run headless as a
 # subprocess; ~40 packages, ~100 MB download, about a minute with --no-install-recommends.
