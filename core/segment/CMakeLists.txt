@@ -5,6 +5,7 @@ target_sources(coverit_core PRIVATE
   segment_tools.cpp
   ambient_occlusion.cpp
   chart_lscm.cpp
+  lscm_solver.cpp
   stretch.cpp
   preview.cpp
 )

@@ -11,6 +11,7 @@
 #include "core/common/error.hpp"
 #include "core/segment/chart_lscm.hpp"
 #include "core/segment/detail/region_topology.hpp"
+#include "core/segment/lscm_solver.hpp"
 
 namespace coverit {
 
@@ -89,6 +90,7 @@ public:
     const auto t0 = std::chrono::steady_clock::now();
     SegmentResult r;
     if (nf_ == 0) return r;
+    last_note_ = t0;
     initial_seeds(r);
     report_progress(progress_, "segment", 0.05);
     grow(0);
@@ -140,10 +142,13 @@ public:
   }
 
 private:
-  void note(SegmentResult& r, const char* stage) const {
+  void note(SegmentResult& r, const char* stage) {
     std::size_t n = 0;
     for (std::size_t c = 0; c < charts_.size(); ++c) n += charts_[c].alive && charts_[c].count > 0;
-    r.diagnostics.push_back(std::to_string(n) + " charts " + stage);
+    const auto now = std::chrono::steady_clock::now();
+    const long ms = std::lround(std::chrono::duration<double, std::milli>(now - last_note_).count());
+    r.diagnostics.push_back(std::to_string(n) + " charts " + stage + " (" + std::to_string(ms) + " ms)");
+    last_note_ = now;
   }
 
   // --- charts ---------------------------------------------------------------------------
@@ -630,7 +635,10 @@ private:
       flat_mesh_.faces.push_back(t);
     }
     for (VertexIndex v : flat_verts_) remap_[v] = kNone;
-    if (!lscm_flatten(flat_mesh_, uv_, lscm_error_)) return false;
+    const auto t0 = std::chrono::steady_clock::now();
+    const bool solved = lscm_.flatten(flat_mesh_, uv_, lscm_error_);
+    stats_.lscm_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (!solved) return false;
     const StretchStats st = stretch(flat_mesh_, uv_);
     return st.flipped == 0 && st.l2 <= o_.max_chart_stretch;
   }
@@ -1075,6 +1083,8 @@ private:
   std::vector<Uv> uv_;
   std::string lscm_error_;
   detail::RegionTopology topo_;
+  LscmSolver lscm_;
+  std::chrono::steady_clock::time_point last_note_;
   SegmentStats stats_;
 };
 

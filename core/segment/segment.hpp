@@ -169,6 +169,7 @@ struct SegmentStats {
   std::size_t stretch_splits = 0;   ///< charts split by the stretch check
   std::size_t stretch_merges = 0;   ///< merges accepted by the stretch-checked pass
   std::size_t lscm_checks = 0;      ///< charts or unions flattened by the stretch check
+  double lscm_ms = 0;               ///< time spent in those flattenings
   std::size_t hard_edges = 0;       ///< face-graph edges no chart crosses (both sides once)
   std::size_t faces_over_tolerance = 0;  ///< final faces with F_dev > τ (after merges/splits)
   double time_ms = 0;
