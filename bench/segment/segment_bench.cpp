@@ -24,6 +24,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -33,6 +34,7 @@
 #include "core/mesh/mesh_io.hpp"
 #include "core/segment/chart_lscm.hpp"
 #include "core/segment/segment.hpp"
+#include "core/segment/segment_session.hpp"
 
 using namespace coverit;
 namespace fs = std::filesystem;
@@ -41,6 +43,13 @@ namespace {
 
 double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// CPU time of this thread, ms: on a loaded machine the wall times above include waiting.
+double cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
 }
 
 std::size_t count_charts(const std::vector<std::uint32_t>& l) {
@@ -201,22 +210,51 @@ int main(int argc, char** argv) {
       const LscmEvaluation e = evaluate_lscm(bunny, s.chart_of_face, s.charts.size());
       std::printf("%10.4g %7zu %7.4f %6zu %9.1f\n", tol, s.charts.size(), e.l2, e.flipped, ms);
     }
-    // Re-segmentation after moving one seed: the context (adjacency, normals) is reused.
-    SegmentConstraints c;
-    c.seeds.push_back({ctx.graph.centroid[100]});
-    segment(ctx, c, base);
-    c.seeds[0].point_mm = ctx.graph.centroid[ctx.graph.neighbour[100][0]];
-    auto t0 = std::chrono::steady_clock::now();
-    const SegmentResult s = segment(ctx, c, base);
-    std::printf("\nbunny re-segmentation after moving one seed: %.1f ms (%zu charts, %zu LSCM checks)\n",
-                ms_since(t0), s.charts.size(), s.stats.lscm_checks);
+    // Re-segmentation after moving one seed. Cold: segment() on the reused context
+    // (adjacency, normals). Warm: a SegmentSession that ran with the seed before re-runs
+    // from its previous seeds and proxies and answers known face sets' LSCM checks from its
+    // cache. Seeds at a few places, each moved to a neighbouring face.
+    std::printf("\nbunny re-segmentation after moving one seed (felt; ms wall / ms CPU of this thread)\n");
+    std::printf("%6s %-5s %9s %9s %7s %7s %6s %7s %6s %6s\n", "seed", "run", "wall_ms", "cpu_ms", "charts", "L2",
+                "flips", "disks", "solves", "hits");
+    double cold_sum = 0, warm_sum = 0, cold_cpu = 0, warm_cpu = 0, warm_max = 0;
+    for (std::uint32_t seed_face : {100u, 1000u, 2500u}) {
+      SegmentConstraints c;
+      c.seeds.push_back({ctx.graph.centroid[seed_face]});
+      SegmentSession session(bunny);
+      session.segment(c, base);
+      c.seeds[0].point_mm = ctx.graph.centroid[ctx.graph.neighbour[seed_face][0]];
+      const auto row = [&](const char* run, const SegmentResult& s, double wall, double cpu) {
+        const LscmEvaluation e = evaluate_lscm(bunny, s.chart_of_face, s.charts.size());
+        std::printf("%6u %-5s %9.1f %9.1f %7zu %7.4f %6zu %7zu %6zu %6zu\n", seed_face, run, wall, cpu, s.charts.size(),
+                    e.l2, e.flipped, count_disks(bunny, ctx.graph, s.chart_of_face), s.stats.lscm_solves,
+                    s.stats.lscm_cache_hits);
+      };
+      auto t0 = std::chrono::steady_clock::now();
+      double c0 = cpu_ms();
+      const SegmentResult cold = segment(ctx, c, base);
+      const double cold_ms = ms_since(t0), cold_c = cpu_ms() - c0;
+      t0 = std::chrono::steady_clock::now();
+      c0 = cpu_ms();
+      const SegmentResult warm = session.segment(c, base);
+      const double warm_ms = ms_since(t0), warm_c = cpu_ms() - c0;
+      if (!warm.stats.warm_start) std::printf("  (the session did not warm-start)\n");
+      row("cold", cold, cold_ms, cold_c);
+      row("warm", warm, warm_ms, warm_c);
+      cold_sum += cold_ms, warm_sum += warm_ms, cold_cpu += cold_c, warm_cpu += warm_c;
+      warm_max = std::max(warm_max, warm_ms);
+    }
+    std::printf("warm/cold: %.3f wall, %.3f CPU; slowest warm re-run %.1f ms wall (target < 50 ms)\n",
+                warm_sum / cold_sum, warm_cpu / cold_cpu, warm_max);
     // Interactive preview: the same without the chart-level LSCM check.
+    SegmentConstraints c;
+    c.seeds.push_back({ctx.graph.centroid[ctx.graph.neighbour[100][0]]});
     SegmentOptions preview = base;
     preview.max_chart_stretch = 0;
     segment(ctx, c, preview);
-    t0 = std::chrono::steady_clock::now();
+    const auto t0 = std::chrono::steady_clock::now();
     const SegmentResult p = segment(ctx, c, preview);
-    std::printf("bunny re-segmentation, stretch check off (preview): %.1f ms (%zu charts)\n", ms_since(t0),
+    std::printf("bunny cold re-segmentation, stretch check off (preview): %.1f ms (%zu charts)\n", ms_since(t0),
                 p.charts.size());
   }
   return 0;

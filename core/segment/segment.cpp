@@ -11,6 +11,7 @@
 #include "core/common/error.hpp"
 #include "core/segment/chart_lscm.hpp"
 #include "core/segment/detail/region_topology.hpp"
+#include "core/segment/detail/segment_memo.hpp"
 #include "core/segment/lscm_solver.hpp"
 
 namespace coverit {
@@ -28,6 +29,7 @@ constexpr std::size_t kMinConeFaces = 12;
 struct ChartState {
   std::uint32_t seed = 0;
   bool user = false;
+  int user_index = -1;  ///< index of the user seed in the constraints
   bool alive = true;
   ConeSums sums;
   Cone cone;
@@ -53,8 +55,9 @@ struct Candidate {
 class Segmenter {
 public:
   Segmenter(const SegmentContext& ctx, const SegmentConstraints& cons, const SegmentOptions& o,
-            const ProgressFn& progress)
-      : m_(*ctx.mesh), g_(ctx.graph), o_(o), progress_(progress), nf_(g_.num_faces()) {
+            const ProgressFn& progress, detail::SegmentMemo& memo, bool warm)
+      : m_(*ctx.mesh), g_(ctx.graph), o_(o), progress_(progress), nf_(g_.num_faces()), memo_(memo) {
+    warm_ = warm && memo.has_growth && memo.num_faces == nf_ && memo.options == o;
     label_.assign(nf_, kNone);
     forced_.assign(nf_, 0);
     heap_.reserve(4 * nf_ + 16);
@@ -91,26 +94,30 @@ public:
     SegmentResult r;
     if (nf_ == 0) return r;
     last_note_ = t0;
+    stats_.warm_start = warm_;
     initial_seeds(r);
     report_progress(progress_, "segment", 0.05);
+    snapshot_growth();
     grow(0);
     fill_leftovers();
-    note(r, "after the first growth");
+    note(r, warm_ ? "after growing from the previous run's seeds and proxies" : "after the first growth");
     report_progress(progress_, "segment", 0.2);
     // Lloyd iterations.
     std::vector<std::uint32_t> previous;
-    for (int it = 0; it < o_.max_lloyd_iterations; ++it) {
+    const int lloyd = warm_ ? o_.warm_lloyd_iterations : o_.max_lloyd_iterations;
+    for (int it = 0; it < lloyd; ++it) {
       previous = label_;
       refit_all();
       reseed_at_centres();
       reset_to_seeds();
+      snapshot_growth();
       grow(0);
       fill_leftovers();
       std::size_t changed = 0;
       for (std::size_t f = 0; f < nf_; ++f) changed += previous[f] != label_[f];
       stats_.lloyd_iterations = it + 1;
       note(r, "after a Lloyd iteration");
-      report_progress(progress_, "segment", 0.2 + 0.4 * (it + 1) / std::max(1, o_.max_lloyd_iterations));
+      report_progress(progress_, "segment", 0.2 + 0.4 * (it + 1) / std::max(1, lloyd));
       if (static_cast<double>(changed) < o_.lloyd_min_change * static_cast<double>(nf_)) break;
     }
     refit_all();
@@ -136,6 +143,10 @@ public:
     }
     report_progress(progress_, "segment", 0.95);
     finish(r);
+    memo_.growth = growth_;
+    memo_.has_growth = true;
+    memo_.num_faces = nf_;
+    memo_.options = o_;
     r.stats.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     report_progress(progress_, "segment", 1.0);
     return r;
@@ -147,8 +158,23 @@ private:
     for (std::size_t c = 0; c < charts_.size(); ++c) n += charts_[c].alive && charts_[c].count > 0;
     const auto now = std::chrono::steady_clock::now();
     const long ms = std::lround(std::chrono::duration<double, std::milli>(now - last_note_).count());
-    r.diagnostics.push_back(std::to_string(n) + " charts " + stage + " (" + std::to_string(ms) + " ms)");
+    std::string line = std::to_string(n) + " charts " + stage + " (" + std::to_string(ms) + " ms";
+    if (stats_.lscm_checks > last_checks_)
+      line += ", " + std::to_string(stats_.lscm_checks - last_checks_) + " LSCM checks, " +
+              std::to_string(stats_.lscm_solves - last_solves_) + " solved";
+    r.diagnostics.push_back(line + ")");
     last_note_ = now;
+    last_checks_ = stats_.lscm_checks;
+    last_solves_ = stats_.lscm_solves;
+  }
+
+  /// Records the charts the next growth starts from (what a warm start replays).
+  void snapshot_growth() {
+    growth_.clear();
+    for (const ChartState& c : charts_) {
+      if (!c.alive || c.count == 0) continue;
+      growth_.push_back({c.seed, c.cone, c.fit_area, c.user ? c.user_index : -1});
+    }
   }
 
   // --- charts ---------------------------------------------------------------------------
@@ -262,14 +288,37 @@ private:
   // --- seeds ----------------------------------------------------------------------------
   void initial_seeds(SegmentResult& r) {
     r.user_seed_faces = user_seed_faces_;
-    for (std::uint32_t f : user_seed_faces_) {
+    // A warm start gives each chart the proxy it had when the previous run last grew:
+    // user charts by seed index, automatic charts at their previous seeds.
+    std::vector<const detail::GrowthChart*> user_growth;
+    if (warm_)
+      for (const detail::GrowthChart& gc : memo_.growth)
+        if (gc.user_index >= 0) {
+          if (user_growth.size() <= static_cast<std::size_t>(gc.user_index)) user_growth.resize(gc.user_index + 1);
+          user_growth[gc.user_index] = &gc;
+        }
+    const auto restore = [&](std::uint32_t c, const detail::GrowthChart& gc) {
+      charts_[c].cone = gc.cone;
+      charts_[c].fit_area = gc.fit_area;
+    };
+    for (std::size_t i = 0; i < user_seed_faces_.size(); ++i) {
+      const std::uint32_t f = user_seed_faces_[i];
       if (label_[f] != kNone) {
         r.diagnostics.push_back("two user seeds snap to face " + std::to_string(f) + "; the later one is ignored");
         continue;
       }
       const std::uint32_t c = new_chart(f, true);
+      charts_[c].user_index = static_cast<int>(i);
+      if (i < user_growth.size() && user_growth[i]) restore(c, *user_growth[i]);
       assign(f, c);
     }
+    if (warm_)
+      for (const detail::GrowthChart& gc : memo_.growth) {
+        if (gc.user_index >= 0 || gc.seed >= nf_ || label_[gc.seed] != kNone) continue;
+        const std::uint32_t c = new_chart(gc.seed, false);
+        restore(c, gc);
+        assign(gc.seed, c);
+      }
     // One seed per component without a user seed, at the far end from an arbitrary face;
     // more on request by farthest-point sampling.
     std::vector<char> done(nf_, 0);
@@ -617,6 +666,24 @@ private:
   /// no flipped triangle (the faces must form a disk).
   bool flattens(const std::vector<std::uint32_t>& faces) {
     ++stats_.lscm_checks;
+    detail::FaceSetKey key;
+    for (std::uint32_t f : faces) key.add(f);
+    if (const auto it = memo_.flattenings.find(key); it != memo_.flattenings.end()) {
+      ++stats_.lscm_cache_hits;
+      return accepts(it->second);
+    }
+    if (memo_.flattenings.size() >= memo_.max_flattenings) memo_.flattenings.clear();
+    const detail::Flattening fl = flatten(faces);
+    memo_.flattenings.emplace(key, fl);
+    return accepts(fl);
+  }
+
+  bool accepts(const detail::Flattening& fl) const {
+    return fl.solved && fl.flipped == 0 && fl.l2 <= o_.max_chart_stretch;
+  }
+
+  detail::Flattening flatten(const std::vector<std::uint32_t>& faces) {
+    ++stats_.lscm_solves;
     if (remap_.size() != m_.vertices.size()) remap_.assign(m_.vertices.size(), kNone);
     flat_mesh_.vertices.clear();
     flat_mesh_.faces.clear();
@@ -638,9 +705,9 @@ private:
     const auto t0 = std::chrono::steady_clock::now();
     const bool solved = lscm_.flatten(flat_mesh_, uv_, lscm_error_);
     stats_.lscm_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    if (!solved) return false;
+    if (!solved) return {};
     const StretchStats st = stretch(flat_mesh_, uv_);
-    return st.flipped == 0 && st.l2 <= o_.max_chart_stretch;
+    return {true, st.l2, st.flipped};
   }
 
   /// Every chart that does not flatten within max_chart_stretch (or flips) is split in two
@@ -1084,7 +1151,11 @@ private:
   std::string lscm_error_;
   detail::RegionTopology topo_;
   LscmSolver lscm_;
+  detail::SegmentMemo& memo_;
+  bool warm_ = false;
+  std::vector<detail::GrowthChart> growth_;
   std::chrono::steady_clock::time_point last_note_;
+  std::size_t last_checks_ = 0, last_solves_ = 0;
   SegmentStats stats_;
 };
 
@@ -1106,6 +1177,7 @@ void validate_options(const SegmentOptions& o) {
   if (!(o.feature_angle_deg >= 0 && o.feature_angle_deg <= 180)) bad("feature_angle_deg", "must be in [0, 180]");
   if (o.initial_seeds < 0) bad("initial_seeds", "must be >= 0");
   if (o.max_lloyd_iterations < 0) bad("max_lloyd_iterations", "must be >= 0");
+  if (o.warm_lloyd_iterations < 0) bad("warm_lloyd_iterations", "must be >= 0");
   nonneg(o.lloyd_min_change, "lloyd_min_change");
   if (!(o.refit_growth_factor > 1)) bad("refit_growth_factor", "must be > 1");
   if (o.boundary_smoothing_passes < 0) bad("boundary_smoothing_passes", "must be >= 0");
@@ -1127,11 +1199,22 @@ SegmentContext prepare_segmentation(const Mesh& mesh, const PrepareOptions& o) {
 
 SegmentResult segment(const SegmentContext& ctx, const SegmentConstraints& constraints, const SegmentOptions& options,
                       const ProgressFn& progress) {
+  detail::SegmentMemo memo;
+  return detail::segment_with_memo(ctx, constraints, options, progress, memo, false);
+}
+
+namespace detail {
+
+SegmentResult segment_with_memo(const SegmentContext& ctx, const SegmentConstraints& constraints,
+                                const SegmentOptions& options, const ProgressFn& progress, SegmentMemo& memo,
+                                bool warm) {
   validate_options(options);
   if (!ctx.mesh) throw InternalError("segment: context without a mesh");
   if (ctx.graph.num_faces() != ctx.mesh->num_faces()) throw InternalError("segment: context does not match its mesh");
-  Segmenter s(ctx, constraints, options, progress);
+  Segmenter s(ctx, constraints, options, progress, memo, warm);
   return s.run();
 }
+
+}  // namespace detail
 
 }  // namespace coverit

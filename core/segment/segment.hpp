@@ -92,6 +92,11 @@ struct SegmentOptions {
   int initial_seeds = 0;
   /// Lloyd iterations at most.
   int max_lloyd_iterations = 8;
+  /// Lloyd iterations at most when a SegmentSession re-runs from the seeds and proxies its
+  /// previous run last grew from (core/segment/segment_session.hpp). 0: that one growth
+  /// only, so charts away from a moved seed or seam come out as before and their stretch
+  /// checks are answered from the session's cache.
+  int warm_lloyd_iterations = 0;
   /// Stop Lloyd when fewer than this fraction of faces change chart, unitless.
   double lloyd_min_change = 0.01;
   /// A chart refits its cone while growing each time its area grew by this factor.
@@ -126,6 +131,8 @@ struct SegmentOptions {
   double stretch_merge_mean_factor = 4.0;
   /// Rounds of stretch splitting at most (each round splits every failing chart once).
   int max_stretch_splits = 8;
+
+  bool operator==(const SegmentOptions&) const = default;
 };
 
 /// Built once per mesh; every segment() call reads it only.
@@ -169,7 +176,10 @@ struct SegmentStats {
   std::size_t stretch_splits = 0;   ///< charts split by the stretch check
   std::size_t stretch_merges = 0;   ///< merges accepted by the stretch-checked pass
   std::size_t lscm_checks = 0;      ///< charts or unions flattened by the stretch check
-  double lscm_ms = 0;               ///< time spent in those flattenings
+  std::size_t lscm_solves = 0;      ///< of those, flattened here (the others: known face sets)
+  std::size_t lscm_cache_hits = 0;  ///< of those, answered from the cache of face sets
+  double lscm_ms = 0;               ///< time spent in the flattenings
+  bool warm_start = false;          ///< grown from a previous run's seeds (SegmentSession)
   std::size_t hard_edges = 0;       ///< face-graph edges no chart crosses (both sides once)
   std::size_t faces_over_tolerance = 0;  ///< final faces with F_dev > τ (after merges/splits)
   double time_ms = 0;

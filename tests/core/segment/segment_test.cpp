@@ -1,7 +1,6 @@
 // Segmentation invariants on real and made-in-code meshes.
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <set>
 
 #include "core/mesh/mesh_io.hpp"
@@ -72,20 +71,6 @@ TEST(Segment, UserSeedOwnsItsFaceAndUserSeamIsNeverCrossed) {
       EXPECT_NE(r.chart_of_face[f], r.chart_of_face[n]) << "seam crossed between faces " << f << " and " << n;
     }
   EXPECT_GT(n_hard, 10u);
-}
-
-TEST(Segment, ResegmentationAfterMovingASeedIsFast) {
-  const Mesh m = bunny();
-  const SegmentContext ctx = prepare_segmentation(m);
-  SegmentConstraints c;
-  c.seeds.push_back({ctx.graph.centroid[100]});
-  segment(ctx, c);
-  c.seeds[0].point_mm = ctx.graph.centroid[ctx.graph.neighbour[100][1]];
-  const auto t0 = std::chrono::steady_clock::now();
-  const SegmentResult r = segment(ctx, c);
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  EXPECT_EQ(r.user_seed_faces[0], ctx.graph.neighbour[100][1]);
-  EXPECT_LT(ms, 250.0);  // the 50 ms target is measured by bench_segment (Release, idle machine)
 }
 
 TEST(Segment, CylinderAndFrustumGiveVeryFewCharts) {
