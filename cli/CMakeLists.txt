@@ -9,6 +9,7 @@ add_executable(coverit
   commands/cut.cpp
   commands/offset.cpp
   commands/simplify.cpp
+  commands/etch.cpp
   commands/segment.cpp
   commands/flatten.cpp
   commands/guide.cpp

@@ -17,6 +17,7 @@ APT_PACKAGES=(
   libcgal-demo
   libpolyclipping-dev libcairo2-dev
   poppler-utils
+  prusa-slicer admesh
 )
 # Node.js and npm fetch the npm test meshes (and later build the web UI); take Debian's
 # only where the machine has none.

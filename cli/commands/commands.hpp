@@ -13,6 +13,7 @@ void register_devices(CLI::App& app, GlobalOptions& g);
 void register_cut(CLI::App& app, GlobalOptions& g);
 void register_offset(CLI::App& app, GlobalOptions& g);
 void register_simplify(CLI::App& app, GlobalOptions& g);
+void register_etch(CLI::App& app, GlobalOptions& g);
 void register_segment(CLI::App& app, GlobalOptions& g);
 void register_flatten(CLI::App& app, GlobalOptions& g);
 void register_guide(CLI::App& app, GlobalOptions& g);
@@ -27,6 +28,7 @@ inline void register_commands(CLI::App& app, GlobalOptions& g) {
   register_cut(app, g);
   register_offset(app, g);
   register_simplify(app, g);
+  register_etch(app, g);
   register_segment(app, g);
   register_flatten(app, g);
   register_guide(app, g);

@@ -3,6 +3,7 @@
 // inward by the material thickness (3MF, STL), the guides (guide.glb, assembly.pdf),
 // project.json and report.json.
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -29,6 +30,8 @@ struct CoverArgs {
   double spacing_mm = 2;
   double glue_mm = 0;
   double voxel_mm = 0;
+  double groove_width_mm = 0.8;
+  double groove_depth_mm = 0.6;
   bool no_print = false;
   bool no_guide = false;
   std::string page = "a4";
@@ -85,16 +88,36 @@ nlohmann::json report_json(const CoverResult& r, const LoadResult& loaded, const
                  {"allowance_mm", a.allowance_mm}};
   if (r.print) {
     const OffsetResult& p = *r.print;
-    j["print"] = {{"faces", p.mesh.num_faces()},
-                  {"closed", p.report.closed},
-                  {"manifold", p.report.manifold},
-                  {"self_intersections", p.report.self_intersections.value_or(0)},
-                  {"groove_width_mm", nullptr},
-                  {"groove_depth_mm", nullptr},
+    const EtchResult* g = r.grooves ? &*r.grooves : nullptr;
+    const MeshReport& rep = g ? g->report : p.report;
+    auto measured = [&](double v) { return g && g->measured.measured > 0 ? json(v) : json(nullptr); };
+    j["print"] = {{"faces", r.print_mesh()->num_faces()},
+                  {"closed", rep.closed},
+                  {"manifold", rep.manifold},
+                  {"consistently_oriented", rep.consistently_oriented},
+                  {"self_intersections", rep.self_intersections.value_or(0)},
+                  {"groove_width_mm", measured(g ? g->measured.width_median_mm : 0)},
+                  {"groove_depth_mm", measured(g ? g->measured.depth_median_mm : 0)},
                   {"offset_mm", p.thickness_mm},
                   {"offset_deviation_max_mm", p.deviation.max_abs_mm},
                   {"offset_deviation_p99_mm", p.deviation.p99_abs_mm},
                   {"thin_regions", p.thin_regions.size()}};
+    if (g) {
+      j["print"]["grooves"] = {{"requested_width_mm", g->width_mm},
+                               {"requested_depth_mm", g->depth_mm},
+                               {"seam_length_mm", g->seam_length_mm},
+                               {"sections", g->measured.sections},
+                               {"measured_sections", g->measured.measured},
+                               {"width_p05_mm", g->measured.width_p05_mm},
+                               {"width_p95_mm", g->measured.width_p95_mm},
+                               {"depth_p05_mm", g->measured.depth_p05_mm},
+                               {"depth_p95_mm", g->measured.depth_p95_mm},
+                               {"within_10pct", g->measured.within_10pct},
+                               {"reduced_vertices", g->reduced_vertices},
+                               {"groove_vertices", g->groove_vertices}};
+    } else {
+      j["print"]["grooves"] = nullptr;
+    }
   } else {
     j["print"] = nullptr;
   }
@@ -111,6 +134,7 @@ nlohmann::json report_json(const CoverResult& r, const LoadResult& loaded, const
                      {"flatten", r.timings.flatten_ms},
                      {"nest", r.timings.layout_ms},
                      {"print", r.timings.print_ms},
+                     {"grooves", r.timings.groove_ms},
                      {"guide", r.timings.guide_ms},
                      {"total", total_ms}};
   return j;
@@ -133,6 +157,12 @@ void run_cover_command(const CoverArgs& a, const GlobalOptions& g) {
   co.spacing_mm = a.spacing_mm;
   co.glue_mm = a.glue_mm;
   co.offset_voxel_mm = a.voxel_mm;
+  if (!(a.groove_width_mm > 0) || !std::isfinite(a.groove_width_mm))
+    throw UserError("--groove-width-mm", 0, "must be a positive number of millimetres");
+  if (!(a.groove_depth_mm >= 0) || !std::isfinite(a.groove_depth_mm))
+    throw UserError("--groove-depth-mm", 0, "must be ≥ 0 mm (0 = no grooves)");
+  co.groove_width_mm = a.groove_width_mm;
+  co.groove_depth_mm = a.groove_depth_mm;
   co.make_print = !a.no_print;
   co.make_guide = !a.no_guide;
   if (g.verbose)
@@ -152,9 +182,9 @@ void run_cover_command(const CoverArgs& a, const GlobalOptions& g) {
   write_file_atomically(out / "layout.svg", write_svg(r.layout.drawing));
   write_file_atomically(out / "layout.dxf", write_dxf(r.layout.drawing));
   write_file_atomically(out / "layout.pdf", write_pdf(r.layout.drawing, pdf));
-  if (r.print) {
-    save_mesh(r.print->mesh, out / "print.3mf");
-    save_mesh(r.print->mesh, out / "print.stl");
+  if (const Mesh* print = r.print_mesh(); print && !print->faces.empty()) {
+    save_mesh(*print, out / "print.3mf");
+    save_mesh(*print, out / "print.stl");
   }
   if (r.guide) {
     GuideFileOptions gfo;
@@ -172,6 +202,10 @@ void run_cover_command(const CoverArgs& a, const GlobalOptions& g) {
               << r.flattening.max_length_mismatch * 100 << " %, roll " << (r.nesting ? r.layout.drawing.height_mm : r.layout.drawing.width_mm) << " mm wide, "
               << (r.nesting ? r.layout.drawing.width_mm : r.layout.drawing.height_mm) << " mm used (" << r.layout_utilization * 100 << " % used)"
               << (r.print ? ", print offset " + std::to_string(r.print->thickness_mm) + " mm" : std::string(", no print"))
+              << (r.grooves && r.grooves->measured.measured > 0
+                      ? ", grooves " + std::to_string(r.grooves->measured.width_median_mm) + " x " +
+                            std::to_string(r.grooves->measured.depth_median_mm) + " mm"
+                      : std::string())
               << "\n";
   }
 }
@@ -192,6 +226,10 @@ void register_cover(CLI::App& app, GlobalOptions& g) {
   sub->add_option("--glue-mm", args->glue_mm, "Glue thickness added to the material's for the print offset, mm")
       ->capture_default_str();
   sub->add_option("--voxel-mm", args->voxel_mm, "Offset grid spacing, mm (0 = automatic)")->capture_default_str();
+  sub->add_option("--groove-width-mm", args->groove_width_mm, "Width of the grooves etched along the seams on the print, mm")
+      ->capture_default_str();
+  sub->add_option("--groove-depth-mm", args->groove_depth_mm, "Depth of those grooves, mm (0 = no grooves)")
+      ->capture_default_str();
   sub->add_flag("--no-print", args->no_print, "Skip the print (inward offset)");
   sub->add_flag("--no-guide", args->no_guide, "Skip the guides (guide.glb, assembly.pdf)");
   sub->add_option("--page", args->page, "PDF page: a4 or letter")->capture_default_str();

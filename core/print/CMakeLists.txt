@@ -1,6 +1,7 @@
 # core/print: the model to print. offset (signed distance + marching cubes), simplify
-# (vertex removal + Delaunay refill), CGAL edge collapse as a baseline, Hausdorff distance.
-# CGAL only in surface_distance.cpp and edge_collapse.cpp.
+# (vertex removal + Delaunay refill), CGAL edge collapse as a baseline, Hausdorff distance,
+# seams and etched grooves. CGAL only in surface_distance.cpp, edge_collapse.cpp and
+# ray_cast.cpp.
 target_sources(coverit_core PRIVATE
   primitives.cpp
   surface_distance.cpp
@@ -9,4 +10,7 @@ target_sources(coverit_core PRIVATE
   hausdorff.cpp
   simplify.cpp
   edge_collapse.cpp
+  seams.cpp
+  ray_cast.cpp
+  groove.cpp
 )

@@ -7,6 +7,7 @@
 #include "core/common/error.hpp"
 #include "core/flatten/charts.hpp"
 #include "core/mesh/validate.hpp"
+#include "core/print/seams.hpp"
 
 namespace coverit {
 namespace {
@@ -22,6 +23,10 @@ void check(const CoverOptions& o) {
   if (!(o.sheet_width_mm > 0) || !std::isfinite(o.sheet_width_mm))
     throw UserError("cover options", 0, "sheet_width_mm must be > 0 mm");
   if (!(o.offset_voxel_mm >= 0)) throw UserError("cover options", 0, "offset_voxel_mm must be ≥ 0 mm");
+  if (!(o.groove_width_mm > 0) || !std::isfinite(o.groove_width_mm))
+    throw UserError("cover options", 0, "groove_width_mm must be > 0 mm");
+  if (!(o.groove_depth_mm >= 0) || !std::isfinite(o.groove_depth_mm))
+    throw UserError("cover options", 0, "groove_depth_mm must be ≥ 0 mm (0 = no grooves)");
   if (!(o.nest_seconds >= 0)) throw UserError("cover options", 0, "nest_seconds must be ≥ 0 s");
   if (!(o.spacing_mm >= 0) || !(o.margin_mm >= 0))
     throw UserError("cover options", 0, "spacing_mm and margin_mm must be ≥ 0 mm");
@@ -186,6 +191,35 @@ CoverResult run_cover(const Mesh& mesh, const Project& project, const CoverOptio
       for (const std::string& d : r.print->diagnostics) r.diagnostics.push_back("print: " + d);
     }
     r.timings.print_ms = ms_since(t);
+    if (r.print && o.groove_depth_mm > 0) {
+      t = std::chrono::steady_clock::now();
+      if (!r.print->ok()) {
+        r.diagnostics.push_back("print: no grooves, the offset surface failed its check");
+      } else {
+        // Along the patches' outlines (charts split by flattening included).
+        std::vector<std::uint32_t> patch_of_face(mesh.faces.size(), 0);
+        std::size_t covered = 0;
+        for (const Patch& p : r.flattening.patches)
+          for (std::uint32_t f : p.faces)
+            if (f < patch_of_face.size()) patch_of_face[f] = static_cast<std::uint32_t>(p.id), ++covered;
+        if (covered != mesh.faces.size()) patch_of_face = r.segmentation.chart_of_face;
+        SeamTransferOptions so;
+        so.offset_mm = r.print->thickness_mm;
+        so.progress = o.progress;
+        const SeamTransferResult seams = transfer_seams(mesh, chart_seams(mesh, patch_of_face), r.print->mesh, so);
+        EtchOptions eo;
+        eo.width_mm = o.groove_width_mm;
+        eo.depth_mm = o.groove_depth_mm;
+        eo.progress = o.progress;
+        r.grooves = etch_grooves(r.print->mesh, seams.seams, eo);
+        for (const std::string& d : r.grooves->diagnostics) r.diagnostics.push_back("print: " + d);
+        if (!r.grooves->ok()) {
+          r.diagnostics.push_back("print: the etched print failed its check, writing the print without grooves");
+          r.grooves.reset();
+        }
+      }
+      r.timings.groove_ms = ms_since(t);
+    }
   }
   if (o.make_guide) {
     report_progress(o.progress, "guide", 0);

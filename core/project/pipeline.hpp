@@ -15,6 +15,7 @@
 #include "core/material/material.hpp"
 #include "core/mesh/mesh.hpp"
 #include "core/nest/nest.hpp"
+#include "core/print/groove.hpp"
 #include "core/print/offset.hpp"
 #include "core/project/project.hpp"
 #include "core/segment/segment.hpp"
@@ -26,6 +27,8 @@ struct CoverOptions {
   bool make_guide = true;         ///< colours, fold poses and assembly order
   double glue_mm = 0.0;           ///< added to the material thickness for the offset, mm, ≥ 0
   double offset_voxel_mm = 0;     ///< offset grid spacing, mm; 0 = automatic
+  double groove_width_mm = 0.8;   ///< width of the grooves etched along the patch seams, mm, > 0
+  double groove_depth_mm = 0.6;   ///< their depth, mm, ≥ 0; 0 = no grooves
   double allowance_mm = 0;        ///< seam allowance around each patch, mm, ≥ 0
   double sheet_width_mm = 500;    ///< roll width the patches are nested on, mm, > 0
   /// Nesting time budget, s; 0 = shelf layout (the default for now: on real patch
@@ -38,11 +41,11 @@ struct CoverOptions {
   /// Outlines are simplified (Douglas–Peucker) by this much, then grown by it, before
   /// nesting, so the nested shape always contains the real one, mm, > 0.
   double nest_simplify_mm = 0.5;
-  ProgressFn progress;            ///< stages "segment", "flatten", "layout", "print", "guide"
+  ProgressFn progress;            ///< stages "segment", "flatten", "layout", "print", "grooves: …", "guide"
 };
 
 struct CoverTimings {
-  double segment_ms = 0, flatten_ms = 0, layout_ms = 0, print_ms = 0, guide_ms = 0;
+  double segment_ms = 0, flatten_ms = 0, layout_ms = 0, print_ms = 0, groove_ms = 0, guide_ms = 0;
 };
 
 struct CoverResult {
@@ -54,6 +57,10 @@ struct CoverResult {
   double layout_utilization = 0;  ///< patch area ÷ (roll width × used length)
   std::optional<nest::NestResult> nesting;  ///< the nester's result (nullopt: shelf layout)
   std::optional<OffsetResult> print;  ///< nullopt when make_print is off or the mesh is open
+  /// The print with grooves along the patch seams (nullopt: no print, depth 0, or the
+  /// offset failed its check). The mesh to write is print_mesh().
+  std::optional<EtchResult> grooves;
+  const Mesh* print_mesh() const { return grooves ? &grooves->mesh : (print ? &print->mesh : nullptr); }
   std::optional<Guide> guide;     ///< nullopt when make_guide is off
   CoverTimings timings;
   std::vector<std::string> diagnostics;  ///< one line each, for the user

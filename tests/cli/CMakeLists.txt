@@ -8,3 +8,5 @@ coverit_add_test(test_cli_flatten_command flatten_command_test.cpp nlohmann_json
 add_dependencies(test_cli_flatten_command coverit)
 coverit_add_test(test_cli_nest nest_cli_test.cpp nlohmann_json::nlohmann_json)
 add_dependencies(test_cli_nest coverit)
+coverit_add_test(test_cli_print_acceptance print_acceptance_test.cpp nlohmann_json::nlohmann_json)
+add_dependencies(test_cli_print_acceptance coverit)

@@ -2,6 +2,9 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <fstream>
+#include <sstream>
+
 #include "core/mesh/mesh_io.hpp"
 #include "core/mesh/validate.hpp"
 #include "core/print/primitives.hpp"
@@ -75,4 +78,75 @@ TEST(PrintCommands, SimplifyBadOptionsNameTheOption) {
   const auto m = run_bin("coverit", "simplify " + q(dir / "s.off") + " --faces 10 --method magic --out " + q(dir / "x.stl"));
   EXPECT_EQ(m.exit_code, 1);
   EXPECT_NE(m.err.find("--method"), std::string::npos) << m.err;
+}
+
+namespace {
+nlohmann::json read_report(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return nlohmann::json::parse(ss.str());
+}
+}  // namespace
+
+TEST(PrintCommands, CoverEtchesGroovesAndDepthZeroTurnsThemOff) {
+  const auto dir = test::temp_dir();
+  save_mesh(icosphere(25, 4), dir / "s.off");
+  const auto r = run_bin("coverit", "cover " + q(dir / "s.off") + " --no-guide --out " + q(dir / "a"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = read_report(dir / "a" / "report.json");
+  ASSERT_FALSE(j["print"].is_null());
+  const Mesh etched = load_mesh(dir / "a" / "print.stl").mesh;
+  EXPECT_EQ(etched.num_faces(), j["print"]["faces"].get<std::size_t>());
+  EXPECT_EQ(j["print"]["self_intersections"], 0);
+  const bool seams = j["charts"].size() > 1;
+  if (seams) {
+    ASSERT_TRUE(j["print"]["groove_width_mm"].is_number()) << j["print"].dump();
+    EXPECT_NEAR(j["print"]["groove_width_mm"].get<double>(), 0.8, 0.08);
+    EXPECT_NEAR(j["print"]["groove_depth_mm"].get<double>(), 0.6, 0.06);
+  }
+  const auto off = run_bin("coverit", "cover " + q(dir / "s.off") + " --no-guide --groove-depth-mm 0 --out " + q(dir / "b"));
+  ASSERT_EQ(off.exit_code, 0) << off.err;
+  const auto k = read_report(dir / "b" / "report.json");
+  EXPECT_TRUE(k["print"]["groove_width_mm"].is_null());
+  EXPECT_TRUE(k["print"]["grooves"].is_null());
+  const Mesh plain = load_mesh(dir / "b" / "print.stl").mesh;
+  if (seams) EXPECT_LT(signed_volume(etched), signed_volume(plain));  // the grooves took material away
+  const auto bad = run_bin("coverit", "cover " + q(dir / "s.off") + " --groove-width-mm -1 --out " + q(dir / "c"));
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("--groove-width-mm"), std::string::npos) << bad.err;
+}
+
+TEST(PrintCommands, EtchMakesAValidGroovedPrintFromMeshAndCharts) {
+  const auto dir = test::temp_dir();
+  const Mesh s = icosphere(20, 4);
+  save_mesh(s, dir / "s.off");
+  std::string charts;
+  for (const Triangle& t : s.faces) charts += (s.vertices[t[0]].z + s.vertices[t[1]].z + s.vertices[t[2]].z > 0 ? "1\n" : "0\n");
+  {
+    std::ofstream(dir / "charts.txt") << charts;
+  }
+  const auto r = run_bin("coverit", "etch " + q(dir / "s.off") + " --charts " + q(dir / "charts.txt") +
+                                        " --offset-mm 1.5 --out " + q(dir / "p.3mf") + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["closed"], true);
+  EXPECT_EQ(j["manifold"], true);
+  EXPECT_EQ(j["self_intersections"], 0);
+  EXPECT_EQ(j["seams"], 1);
+  EXPECT_NEAR(j["groove_width_mm"].get<double>(), 0.8, 0.08);
+  EXPECT_NEAR(j["groove_depth_mm"].get<double>(), 0.6, 0.06);
+  const Mesh out = load_mesh(dir / "p.3mf").mesh;
+  EXPECT_EQ(out.num_faces(), j["faces"].get<std::size_t>());
+  // Wrong chart count: a user error naming the charts file.
+  {
+    std::ofstream(dir / "short.txt") << "0\n1\n";
+  }
+  const auto bad = run_bin("coverit", "etch " + q(dir / "s.off") + " --charts " + q(dir / "short.txt") + " --out " + q(dir / "x.stl"));
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("short.txt"), std::string::npos) << bad.err;
+  const auto w = run_bin("coverit", "etch " + q(dir / "s.off") + " --charts " + q(dir / "charts.txt") +
+                                        " --groove-depth-mm 0 --out " + q(dir / "x.stl"));
+  EXPECT_EQ(w.exit_code, 1);
+  EXPECT_NE(w.err.find("--groove-depth-mm"), std::string::npos) << w.err;
 }

@@ -1,2 +1,3 @@
 coverit_add_test(test_core_print_offset offset_test.cpp)
 coverit_add_test(test_core_print_simplify simplify_test.cpp)
+coverit_add_test(test_core_print_groove groove_test.cpp)

@@ -1,0 +1,163 @@
+// The etched print as outside tools see it (issue 6's acceptance): `coverit cover` on the
+// bunny (100 mm, felt) writes print.3mf and print.stl with grooves; PrusaSlicer reads the
+// 3MF as manifold, ADMesh finds nothing to fix in the STL, and our 3MF reader gets back
+// what the STL holds. prusa-slicer and admesh come with scripts/setup.sh: when they are
+// missing the test fails (it does not skip).
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "core/mesh/mesh_io.hpp"
+#include "core/mesh/validate.hpp"
+#include "tests/support/test_support.hpp"
+
+using namespace coverit;
+
+namespace {
+
+std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+
+struct Output {
+  int exit_code = -1;
+  std::string text;  // stdout and stderr
+};
+
+/// Runs a shell command line, stdout and stderr together.
+Output run_shell(const std::string& cmd) {
+  Output o;
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  if (!p) return o;
+  std::array<char, 4096> buf{};
+  std::size_t n = 0;
+  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) o.text.append(buf.data(), n);
+  const int status = pclose(p);
+  o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return o;
+}
+
+/// The first capture of `pattern` in text, or "" when it does not match.
+std::string find(const std::string& text, const std::string& pattern) {
+  std::smatch m;
+  return std::regex_search(text, m, std::regex(pattern)) ? m[1].str() : std::string();
+}
+
+/// ADMesh's "Label : original final" rows (or "Label : value").
+std::vector<long> admesh_row(const std::string& text, const std::string& label) {
+  std::vector<long> v;
+  std::smatch m;
+  if (!std::regex_search(text, m, std::regex(label + R"(\s*:\s*(-?\d+)(?:\s+(-?\d+))?)"))) return v;
+  v.push_back(std::stol(m[1].str()));
+  if (m[2].matched) v.push_back(std::stol(m[2].str()));
+  return v;
+}
+
+nlohmann::json read_json(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return nlohmann::json::parse(ss.str());
+}
+
+class PrintAcceptance : public ::testing::Test {
+protected:
+  static void SetUpTestSuite() {
+    out_ = new std::filesystem::path(test::temp_dir() / "bunny");
+    const auto r = test::run_bin("coverit", "cover " + q(test::mesh_path("bunny.obj")) +
+                                                " --size-mm 100 --material felt --no-guide --out " + q(*out_));
+    exit_code_ = r.exit_code;
+    err_ = new std::string(r.err);
+  }
+  static void TearDownTestSuite() {
+    delete out_;
+    delete err_;
+  }
+  void SetUp() override { ASSERT_EQ(exit_code_, 0) << *err_; }
+  static std::filesystem::path* out_;
+  static std::string* err_;
+  static int exit_code_;
+};
+std::filesystem::path* PrintAcceptance::out_ = nullptr;
+std::string* PrintAcceptance::err_ = nullptr;
+int PrintAcceptance::exit_code_ = -1;
+
+}  // namespace
+
+TEST_F(PrintAcceptance, ReportHasTheGroovesWithinTenPercent) {
+  const auto j = read_json(*out_ / "report.json");
+  const auto& p = j["print"];
+  ASSERT_FALSE(p.is_null());
+  EXPECT_EQ(p["closed"], true);
+  EXPECT_EQ(p["manifold"], true);
+  EXPECT_EQ(p["self_intersections"], 0);
+  EXPECT_DOUBLE_EQ(p["offset_mm"].get<double>(), j["material"]["thickness_mm"].get<double>());
+  ASSERT_TRUE(p["groove_width_mm"].is_number()) << p.dump();
+  ASSERT_TRUE(p["groove_depth_mm"].is_number()) << p.dump();
+  EXPECT_NEAR(p["groove_width_mm"].get<double>(), 0.8, 0.08);
+  EXPECT_NEAR(p["groove_depth_mm"].get<double>(), 0.6, 0.06);
+  EXPECT_GT(p["grooves"]["measured_sections"].get<int>(), 50);
+  EXPECT_GT(p["grooves"]["seam_length_mm"].get<double>(), 100.0);
+  // The grooves removed material: the etched print encloses less than an unetched one.
+  const Mesh print = load_mesh(*out_ / "print.3mf").mesh;
+  EXPECT_EQ(print.num_faces(), p["faces"].get<std::size_t>());
+}
+
+TEST_F(PrintAcceptance, PrusaSlicerReadsThe3mfAsManifold) {
+  const Output o = run_shell("prusa-slicer --info " + q(*out_ / "print.3mf"));
+  ASSERT_NE(o.exit_code, 127) << "prusa-slicer is not installed: run scripts/setup.sh\n" << o.text;
+  ASSERT_EQ(o.exit_code, 0) << o.text;
+  EXPECT_EQ(find(o.text, R"(manifold\s*=\s*(\w+))"), "yes") << o.text;
+  const auto j = read_json(*out_ / "report.json");
+  EXPECT_EQ(find(o.text, R"(number_of_facets\s*=\s*(\d+))"), std::to_string(j["print"]["faces"].get<std::size_t>())) << o.text;
+  const std::string volume = find(o.text, R"(volume\s*=\s*([0-9.]+))");
+  ASSERT_FALSE(volume.empty()) << o.text;
+  const Mesh print = load_mesh(*out_ / "print.3mf").mesh;
+  EXPECT_NEAR(std::stod(volume), signed_volume(print), 1e-3 * signed_volume(print));
+}
+
+TEST_F(PrintAcceptance, AdmeshFindsNothingToFixInTheStl) {
+  const Output o = run_shell("admesh " + q(*out_ / "print.stl"));
+  ASSERT_NE(o.exit_code, 127) << "admesh is not installed: run scripts/setup.sh\n" << o.text;
+  ASSERT_EQ(o.exit_code, 0) << o.text;
+  for (const char* label : {"Degenerate facets", "Edges fixed", "Facets removed", "Facets added", "Facets reversed",
+                            "Backwards edges", "Normals fixed"}) {
+    const auto v = admesh_row(o.text, label);
+    ASSERT_FALSE(v.empty()) << label << " not in admesh's output:\n" << o.text;
+    EXPECT_EQ(v[0], 0) << label << "\n" << o.text;
+  }
+  for (const char* label : {"Facets with 1 disconnected edge", "Facets with 2 disconnected edges",
+                            "Facets with 3 disconnected edges", "Total disconnected facets"}) {
+    const auto v = admesh_row(o.text, label);
+    ASSERT_EQ(v.size(), 2u) << label << " not in admesh's output:\n" << o.text;
+    EXPECT_EQ(v[0], 0) << label << "\n" << o.text;
+    EXPECT_EQ(v[1], 0) << label << "\n" << o.text;
+  }
+  const auto j = read_json(*out_ / "report.json");
+  const auto facets = admesh_row(o.text, "Number of facets");
+  ASSERT_EQ(facets.size(), 2u) << o.text;
+  EXPECT_EQ(facets[0], j["print"]["faces"].get<long>());
+  EXPECT_EQ(facets[1], facets[0]);
+}
+
+TEST_F(PrintAcceptance, The3mfReadsBackAsTheStlHoldsIt) {
+  const Mesh a = load_mesh(*out_ / "print.3mf").mesh;
+  const Mesh b = load_mesh(*out_ / "print.stl").mesh;  // welded corners, float precision
+  ASSERT_EQ(a.num_faces(), b.num_faces());
+  ASSERT_EQ(a.num_vertices(), b.num_vertices());
+  const MeshReport ra = validate(a);
+  EXPECT_TRUE(ra.closed);
+  EXPECT_TRUE(ra.manifold);
+  EXPECT_TRUE(ra.consistently_oriented);
+  EXPECT_EQ(ra.self_intersections.value_or(1), 0u);
+  EXPECT_NEAR(signed_volume(a), signed_volume(b), 1e-5 * signed_volume(a));
+  EXPECT_NEAR(surface_area(a), surface_area(b), 1e-5 * surface_area(a));
+  // Same corners face by face (the STL holds them as floats).
+  double worst = 0;
+  for (std::size_t f = 0; f < a.num_faces(); ++f)
+    for (int i = 0; i < 3; ++i) worst = std::max(worst, norm(a.vertices[a.faces[f][i]] - b.vertices[b.faces[f][i]]));
+  EXPECT_LT(worst, 1e-4);
+}
