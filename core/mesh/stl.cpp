@@ -4,6 +4,7 @@
 // Binary: 80-byte header, uint32 facet count, 50 bytes per facet (normal, 3 corners as
 // float32 little-endian, uint16 attribute). A binary file may start with "solid" too, so
 // the size test (84 + 50·n == file size) decides, not the first word.
+#include <cmath>
 #include <bit>
 #include <cstring>
 #include <string>
@@ -163,7 +164,25 @@ std::string write_stl_binary(const Mesh& m, std::string_view header) {
   s.append(nb, 4);
   s.reserve(84 + 50 * std::size_t(n));
   for (std::size_t f = 0; f < m.faces.size(); ++f) {
-    const Vec3 nrm = normalized(face_area_vector(m, f));
+    // The normal of the corners as stored, in float arithmetic as readers that
+    // recompute it do (ADMesh, slicers), so that they find it consistent even for
+    // tiny triangles; the double normal where that one degenerates.
+    float q[3][3];
+    for (int i = 0; i < 3; ++i) {
+      const Vec3& v = m.vertices[m.faces[f][i]];
+      q[i][0] = float(v.x), q[i][1] = float(v.y), q[i][2] = float(v.z);
+    }
+    const float e1[3] = {q[1][0] - q[0][0], q[1][1] - q[0][1], q[1][2] - q[0][2]};
+    const float e2[3] = {q[2][0] - q[0][0], q[2][1] - q[0][1], q[2][2] - q[0][2]};
+    float c[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    const float len = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+    Vec3 nrm;
+    if (len > 0 && std::isfinite(len)) {
+      for (float& x : c) x /= len;
+      nrm = {c[0], c[1], c[2]};
+    } else {
+      nrm = normalized(face_area_vector(m, f));
+    }
     put_f32(s, float(nrm.x));
     put_f32(s, float(nrm.y));
     put_f32(s, float(nrm.z));

@@ -111,7 +111,9 @@ TEST(PrintCommands, CoverEtchesGroovesAndDepthZeroTurnsThemOff) {
   EXPECT_TRUE(k["print"]["groove_width_mm"].is_null());
   EXPECT_TRUE(k["print"]["grooves"].is_null());
   const Mesh plain = load_mesh(dir / "b" / "print.stl").mesh;
-  if (seams) EXPECT_LT(signed_volume(etched), signed_volume(plain));  // the grooves took material away
+  if (seams) {
+    EXPECT_LT(signed_volume(etched), signed_volume(plain));  // the grooves took material away
+  }
   const auto bad = run_bin("coverit", "cover " + q(dir / "s.off") + " --groove-width-mm -1 --out " + q(dir / "c"));
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_NE(bad.err.find("--groove-width-mm"), std::string::npos) << bad.err;
