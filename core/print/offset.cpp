@@ -247,11 +247,47 @@ OffsetResult inward_offset(const Mesh& input, const OffsetOptions& o) {
   check.self_intersections = o.check_self_intersections;
   r.report = validate(r.mesh, check);
   if (r.projected && r.report.self_intersections.value_or(0) > 0) {
-    r.diagnostics.push_back("projection onto the exact distance created " +
-                            std::to_string(*r.report.self_intersections) +
-                            " self-intersections: kept the grid positions instead");
-    r.mesh.vertices = grid_positions;
-    r.projected = false;
+    // Undo the projection only around the intersecting faces (two rings), a few times;
+    // everywhere else the vertices stay on the exact distance.
+    const std::size_t first = *r.report.self_intersections;
+    std::vector<std::vector<std::uint32_t>> faces_of(r.mesh.vertices.size());
+    for (std::size_t f = 0; f < r.mesh.faces.size(); ++f)
+      for (VertexIndex v : r.mesh.faces[f]) faces_of[v].push_back(static_cast<std::uint32_t>(f));
+    std::size_t reverted = 0;
+    bool clean = false;
+    for (int pass = 0; pass <= 4; ++pass) {
+      const auto pairs = self_intersecting_pairs(r.mesh);
+      if (pairs.empty()) {
+        clean = true;
+        break;
+      }
+      if (pass == 4) break;
+      std::vector<VertexIndex> ring;
+      for (const auto& [a, b] : pairs)
+        for (std::size_t f : {a, b})
+          for (VertexIndex v : r.mesh.faces[f]) ring.push_back(v);
+      for (int k = 0; k < 2 + pass; ++k) {
+        const std::size_t n = ring.size();
+        for (std::size_t i = 0; i < n; ++i)
+          for (std::uint32_t f : faces_of[ring[i]])
+            for (VertexIndex u : r.mesh.faces[f]) ring.push_back(u);
+      }
+      for (VertexIndex v : ring)
+        if (!(r.mesh.vertices[v] == grid_positions[v])) {
+          r.mesh.vertices[v] = grid_positions[v];
+          ++reverted;
+        }
+    }
+    if (clean) {
+      r.diagnostics.push_back("projection onto the exact distance created " + std::to_string(first) +
+                              " self-intersections: kept the grid positions at " + std::to_string(reverted) +
+                              " vertices around them");
+    } else {
+      r.diagnostics.push_back("projection onto the exact distance created " + std::to_string(first) +
+                              " self-intersections: kept the grid positions instead");
+      r.mesh.vertices = grid_positions;
+      r.projected = false;
+    }
     r.report = validate(r.mesh, check);
   }
 

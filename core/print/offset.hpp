@@ -36,7 +36,8 @@ struct OffsetOptions {
   /// Upper bound on the grid cells along any axis (memory and time guard). ≥ 8.
   int max_cells_per_axis = 1024;
   /// Move each vertex onto the exact distance t (along its closest-point direction).
-  /// Reverted automatically if it would create a self-intersection.
+  /// Reverted automatically around any self-intersection it would create (entirely if
+  /// that does not clear them).
   bool project_vertices = true;
   /// Check the result for self-intersections (CGAL, exact predicates).
   bool check_self_intersections = true;
