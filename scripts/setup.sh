@@ -17,7 +17,7 @@ APT_PACKAGES=(
   libcgal-demo
   libpolyclipping-dev libcairo2-dev
   poppler-utils
-  prusa-slicer
+  prusa-slicer admesh
   librsvg2-bin inkscape chromium
 )
 # prusa-slicer: the slicing engine (core/print/slicer.hpp), run headless as a
