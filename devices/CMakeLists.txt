@@ -1,4 +1,4 @@
-# coverit_devices: profiles, transports, protocol codecs, drivers (cut planning later).
+# coverit_devices: profiles, transports, protocol codecs, drivers cut planning (plan/).
 pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
 pkg_check_modules(LIBSERIALPORT REQUIRED IMPORTED_TARGET libserialport)
 
@@ -16,6 +16,13 @@ add_library(coverit_devices STATIC
   transport/usb_transport.cpp
   plan/svg_input.cpp
   plan/layout_input.cpp
+  plan/layout_svg.cpp
+  plan/hershey.cpp
+  plan/polyline_simplify.cpp
+  plan/drag_knife.cpp
+  plan/loop.cpp
+  plan/order.cpp
+  plan/plan.cpp
   driver/driver.cpp
   driver/link.cpp
   driver/hpgl_driver.cpp
