@@ -2,11 +2,13 @@ add_executable(coverit
   main.cpp
   cli_common.cpp
   project_input.cpp
+  plan_input.cpp
   commands/info.cpp
   commands/convert.cpp
   commands/cover.cpp
   commands/devices.cpp
   commands/cut.cpp
+  commands/plan.cpp
   commands/offset.cpp
   commands/simplify.cpp
   commands/segment.cpp

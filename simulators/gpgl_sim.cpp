@@ -55,6 +55,7 @@ public:
       case gpgl::Op::Draw:
         for (std::size_t i = 0; i + 1 < a.size(); i += 2) m.move_to(pt(a[i], a[i + 1]), true);
         break;
+      case gpgl::Op::Tool: m.select_tool(static_cast<int>(a[0])); break;
       case gpgl::Op::Speed: m.set_speed(static_cast<double>(a[0]) * 10.0); break;  // level ~ cm/s
       case gpgl::Op::Firmware: m.reply(std::string("SIM GP-GL V1.00") + gpgl::kEtx); break;
       case gpgl::Op::TB: m.reply(std::string("    0,    0") + gpgl::kEtx); break;

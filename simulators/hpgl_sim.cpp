@@ -96,6 +96,7 @@ private:
         break;
       case hpgl::Op::SP:
         pen_selected_ = c.args.empty() || c.args[0] != 0;
+        if (pen_selected_) m.select_tool(c.args.empty() ? 1 : static_cast<int>(c.args[0]));
         if (!pen_selected_) m.move_to(m.position(), false);
         break;
       case hpgl::Op::VS:

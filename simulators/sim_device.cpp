@@ -41,6 +41,12 @@ std::string Recording::to_json() const {
   json_polylines(out, cuts);
   out += ",\"tip\":";
   json_polylines(out, tip);
+  out += ",\"tools\":[";
+  for (std::size_t i = 0; i < tools.size(); ++i) {
+    if (i) out += ',';
+    out += std::to_string(tools[i]);
+  }
+  out += ']';
   out += "}\n";
   return out;
 }
@@ -91,6 +97,8 @@ SimDevice::SimDevice(const CutterProfile& profile, SimOptions options)
   }
   if (profile_.protocol == "grbl" && opt_.faults.ignore_flow_control) capacity_ /= 2;
   if (opt_.speed_factor <= 0) opt_.speed_factor = 1;
+  const double a = opt_.initial_blade_deg * M_PI / 180.0;
+  blade_ = {std::cos(a), std::sin(a)};
 }
 
 void SimDevice::clear_buffer() {
@@ -205,30 +213,39 @@ void SimDevice::record(PointMm from, PointMm to, bool down) {
   }
   if (!pen_polyline_open_) {
     rec_.cuts.push_back({from});
+    rec_.tools.push_back(tool_);
     pen_polyline_open_ = true;
   }
   if (!(to == from)) rec_.cuts.back().push_back(to);
-  // The trailing tip of a drag knife (GRBL machines carry the knife in a swivel holder).
+  // The trailing tip of a drag knife (GRBL machines carry the knife in a swivel holder):
+  // the tip stays `off` behind the holder and moves only along the blade, so for a
+  // straight holder move along e the angle phi between e and the blade (tip -> holder)
+  // follows tan(phi/2) = tan(phi0/2) exp(-s/off) (a tractrix), solved exactly here.
   const devices::Tool* knife = profile_.find_tool("knife");
-  if (profile_.protocol != "grbl" || !knife || knife->blade_offset_mm <= 0) return;
-  const double off = knife->blade_offset_mm;
+  if (profile_.protocol != "grbl") return;
+  const double off = opt_.knife_offset_mm.value_or(knife ? knife->blade_offset_mm : 0.0);
+  if (off <= 0) return;
   if (!tip_open_) {
-    tip_ = {from.x - off, from.y};
+    tip_ = {from.x - off * blade_.x, from.y - off * blade_.y};
     rec_.tip.push_back({tip_});
     tip_open_ = true;
   }
   const double len = std::hypot(to.x - from.x, to.y - from.y);
-  const int steps = std::max(1, static_cast<int>(std::ceil(len / 0.05)));
+  if (len <= 1e-12) return;
+  const PointMm e{(to.x - from.x) / len, (to.y - from.y) / len};
+  const double phi0 = std::atan2(e.x * blade_.y - e.y * blade_.x, e.x * blade_.x + e.y * blade_.y);
+  const double k = std::tan(phi0 / 2);
+  const int steps = std::max(1, static_cast<int>(std::ceil(len / 0.02)));
+  PointMm u = blade_;
   for (int i = 1; i <= steps; ++i) {
-    const double t = static_cast<double>(i) / steps;
-    const PointMm h{from.x + (to.x - from.x) * t, from.y + (to.y - from.y) * t};
-    const double dx = h.x - tip_.x, dy = h.y - tip_.y;
-    const double d = std::hypot(dx, dy);
-    if (d > off) {
-      tip_ = {h.x - off * dx / d, h.y - off * dy / d};
-      rec_.tip.back().push_back(tip_);
-    }
+    const double s = len * i / steps;
+    const double phi = std::abs(phi0) > M_PI - 1e-12 ? phi0 : 2 * std::atan(k * std::exp(-s / off));
+    u = {e.x * std::cos(phi) - e.y * std::sin(phi), e.x * std::sin(phi) + e.y * std::cos(phi)};
+    tip_ = {from.x + e.x * s - off * u.x, from.y + e.y * s - off * u.y};
+    const PointMm last = rec_.tip.back().back();
+    if (i == steps || std::hypot(tip_.x - last.x, tip_.y - last.y) >= 0.02) rec_.tip.back().push_back(tip_);
   }
+  blade_ = u;
 }
 
 }  // namespace coverit::simulators

@@ -39,6 +39,12 @@ struct SimOptions {
   int line_baud = 0;             ///< > 0: host bytes are taken at most this fast (10 bits per byte)
   bool backpressure = false;     ///< USB-like: takes bytes only while the buffer has room
   bool media_loaded = true;
+  /// GRBL trailing knife: the blade's offset behind the holder axis, mm (absent: the
+  /// profile's knife blade-offset-mm; 0: no knife model).
+  std::optional<double> knife_offset_mm;
+  /// Where the blade points (tip -> holder) before the first cut, degrees from +x. A real
+  /// knife's is unknown; the planner's pre-cut orients it.
+  double initial_blade_deg = 0;
   SimFaults faults;
 };
 
@@ -55,7 +61,8 @@ struct SimStats {
 /// Pen-down polylines in mm, in the order they were cut.
 struct Recording {
   std::vector<PolylineMm> cuts;
-  std::vector<PolylineMm> tip;  ///< GRBL drag knife: where the trailing blade tip went
+  std::vector<PolylineMm> tip;  ///< GRBL drag knife: where the trailing blade tip went (holder pulls it like a tractrix)
+  std::vector<int> tools;       ///< per polyline of `cuts`: the tool slot selected (GP-GL J, HP-GL SP; 1 on GRBL)
   std::string to_json() const;
   std::string to_svg(double width_mm, double height_mm) const;
 };
@@ -81,6 +88,8 @@ public:
   virtual bool hold() const = 0;
   virtual const CutterProfile& profile() const = 0;
   virtual void count_error() = 0;
+  /// The host selected tool holder / pen `slot`.
+  virtual void select_tool(int slot) { (void)slot; }
 };
 
 class Interpreter {
@@ -139,6 +148,7 @@ public:
   bool hold() const override { return hold_; }
   const CutterProfile& profile() const override { return profile_; }
   void count_error() override { ++stats_.command_errors; }
+  void select_tool(int slot) override { tool_ = slot; }
 
 private:
   void update_xonxoff();
@@ -164,7 +174,9 @@ private:
   bool disconnected_ = false;
   bool pen_polyline_open_ = false;
   PointMm tip_{};
+  PointMm blade_{1, 0};  // unit, tip -> holder; kept while the tool is up
   bool tip_open_ = false;
+  int tool_ = 1;
   std::mt19937_64 rng_;
   SimStats stats_;
   Recording rec_;

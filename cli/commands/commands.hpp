@@ -11,6 +11,7 @@ void register_convert(CLI::App& app, GlobalOptions& g);
 void register_cover(CLI::App& app, GlobalOptions& g);
 void register_devices(CLI::App& app, GlobalOptions& g);
 void register_cut(CLI::App& app, GlobalOptions& g);
+void register_plan(CLI::App& app, GlobalOptions& g);
 void register_offset(CLI::App& app, GlobalOptions& g);
 void register_simplify(CLI::App& app, GlobalOptions& g);
 void register_segment(CLI::App& app, GlobalOptions& g);
@@ -25,6 +26,7 @@ inline void register_commands(CLI::App& app, GlobalOptions& g) {
   register_cover(app, g);
   register_devices(app, g);
   register_cut(app, g);
+  register_plan(app, g);
   register_offset(app, g);
   register_simplify(app, g);
   register_segment(app, g);

@@ -13,8 +13,8 @@
 #include "cli/commands/commands.hpp"
 #include "core/common/error.hpp"
 #include "devices/driver/driver.hpp"
-#include "devices/plan/layout_input.hpp"
-#include "devices/plan/svg_input.hpp"
+#include "cli/plan_input.hpp"
+#include "devices/plan/plan.hpp"
 #include "simulators/sim_server.hpp"
 #if COVERIT_HAVE_UMOCKDEV
 #include "simulators/usb_sim.hpp"
@@ -35,6 +35,7 @@ struct CutArgs {
   double sim_speed = 20;
   std::size_t sheet = 0;
   bool json = false;
+  PlanCliOptions plan;
 };
 
 bool ends_with(const std::string& s, const std::string& suffix) {
@@ -85,20 +86,29 @@ int run_cut(const CutArgs& a, const GlobalOptions& g) {
   }
   const auto dir = a.profiles.empty() ? devices::default_cutter_profile_dir() : std::filesystem::path(a.profiles);
   const devices::CutterProfile profile = devices::find_cutter_profile(dir, id);
-  devices::ToolPath path;
-  if (ends_with(a.file, ".json")) {
-    const auto sheets = devices::read_layout(a.file);
-    if (a.sheet >= sheets.size())
-      throw UserError(a.file, 0, "--sheet " + std::to_string(a.sheet) + ": the layout has " + std::to_string(sheets.size()) + " sheet(s)");
-    path.polylines = sheets[a.sheet].outlines;
-  } else {
-    path.polylines = devices::read_svg_polylines(a.file);
+  // The planned tool paths (devices/plan): pen work first, then the knife, ordered,
+  // looped with overcut and compensated for the drag knife where the firmware does not.
+  std::vector<devices::PolylineMm> open_paths;
+  const devices::LayoutSheet sheet = load_cut_sheet(a.file, a.sheet, &open_paths);
+  if (sheet.outlines.empty() && open_paths.empty()) throw UserError(a.file, 0, "no outlines to cut (paths, polylines or polygons)");
+  devices::PlanOptions po = a.plan.to_options(a.speed, a.force);
+  po.knife = a.tool;
+  std::vector<devices::ToolPath> steps;
+  if (!sheet.outlines.empty()) {
+    devices::CutPlan plan = devices::plan_cuts(sheet, profile, po);
+    for (const std::string& d : plan.diagnostics) std::cerr << "coverit: warning: " << d << "\n";
+    steps = std::move(plan.steps);
   }
-  if (path.polylines.empty()) throw UserError(a.file, 0, "no outlines to cut (paths, polylines or polygons)");
-  path.tool = a.tool;
-  path.speed = a.speed;
-  path.force = a.force;
-  if (const std::string bad = devices::check_tool_path(profile, path); !bad.empty()) throw UserError(a.file + ": " + bad);
+  if (!open_paths.empty()) {  // open SVG paths: cut as drawn
+    devices::ToolPath raw;
+    raw.polylines = std::move(open_paths);
+    raw.tool = a.tool;
+    raw.speed = a.speed;
+    raw.force = a.force;
+    steps.push_back(std::move(raw));
+  }
+  for (const devices::ToolPath& path : steps)
+    if (const std::string bad = devices::check_tool_path(profile, path); !bad.empty()) throw UserError(a.file + ": " + bad);
 
   std::unique_ptr<simulators::SimServer> server;
 #if COVERIT_HAVE_UMOCKDEV
@@ -143,7 +153,20 @@ int run_cut(const CutArgs& a, const GlobalOptions& g) {
       std::cerr << "\rcut: " << p.paths_acked << "/" << p.paths_total << " outlines, " << p.bytes_sent << "/" << p.bytes_total << " bytes"
                 << std::flush;
     };
-  const devices::JobResult r = driver->run(path, *transport, control, o);
+  devices::JobResult r;
+  r.state = devices::JobState::Done;
+  devices::JobProgress total;
+  double seconds = 0;
+  for (const devices::ToolPath& path : steps) {
+    r = driver->run(path, *transport, control, o);
+    total.paths_total += r.progress.paths_total;
+    total.paths_acked += r.progress.paths_acked;
+    total.bytes_sent += r.progress.bytes_sent;
+    seconds += r.seconds;
+    if (!r.ok()) break;
+  }
+  r.progress = total;
+  r.seconds = seconds;
   transport->close(devices::deadline_in(std::chrono::seconds(5)));
   if (g.verbose) std::cerr << "\n";
   nlohmann::json j{{"state", devices::to_string(r.state)},
@@ -189,7 +212,7 @@ int run_cut(const CutArgs& a, const GlobalOptions& g) {
 
 void register_cut(CLI::App& app, GlobalOptions& g) {
   auto args = std::make_shared<CutArgs>();
-  CLI::App* sub = app.add_subcommand("cut", "Send outlines (SVG or layout JSON) to a cutter; sim:PROFILE cuts on a simulator");
+  CLI::App* sub = app.add_subcommand("cut", "Plan (devices/plan) and send a layout (JSON or SVG) to a cutter; sim:PROFILE cuts on a simulator");
   sub->add_option("FILE", args->file,
                   "SVG with the outlines (paths with M/L/H/V/Z, polylines, polygons), or a layout .json "
                   "({sheets:[{width_mm,length_mm,parts:[{id,polygon:[[x,y],...]}]}]}), in mm")
@@ -208,6 +231,7 @@ void register_cut(CLI::App& app, GlobalOptions& g) {
   sub->add_option("--sim-speed", args->sim_speed, "With sim or sim-usb: motion runs this many times faster");
   sub->add_option("--profiles", args->profiles, "Folder of cutter profiles");
   sub->add_flag("--json", args->json, "Print one JSON object");
+  args->plan.add_to(*sub);
   sub->callback([args, &g] {
     const int rc = run_cut(*args, g);
     if (rc != kOk) throw CLI::RuntimeError(rc);

@@ -40,3 +40,9 @@ if(COVERIT_HAVE_UMOCKDEV)
   set_tests_properties(cli_cut_layout_sim_usb PROPERTIES TIMEOUT 60
                        PASS_REGULAR_EXPRESSION "\"outlines_done\": 20" FAIL_REGULAR_EXPRESSION "\"overflows\": [1-9]")
 endif()
+
+# Cut planning (devices/plan): geometry and order, and the planner against the simulators.
+coverit_add_test(test_devices_plan plan_test.cpp coverit_devices)
+target_compile_definitions(test_devices_plan PRIVATE ${COVERIT_DEVICE_TEST_DEFS})
+coverit_add_test(test_devices_plan_sim plan_sim_test.cpp coverit_devices coverit_simulators)
+target_compile_definitions(test_devices_plan_sim PRIVATE ${COVERIT_DEVICE_TEST_DEFS})
