@@ -13,6 +13,7 @@ APT_PACKAGES=(
   libusb-1.0-0-dev libserialport-dev umockdev libumockdev-dev
   hp2xx
   nlohmann-json3-dev libcli11-dev
+  hershey-fonts-data
   libgtest-dev libgmock-dev
   libcgal-demo
   libpolyclipping-dev libcairo2-dev

@@ -68,11 +68,9 @@ bool two_opt(Seq& s) {
   const std::size_t n = s.order.size();
   bool any = false;
   for (std::size_t i = 0; i + 1 < n; ++i) {
+    if (!reversible(s.items[s.order[i]])) continue;
     for (std::size_t j = i + 1; j < n; ++j) {
-      if (!reversible(s.items[s.order[j]])) break;
-      bool ok = true;
-      for (std::size_t k = i; k <= j && ok; ++k) ok = reversible(s.items[s.order[k]]);
-      if (!ok) break;
+      if (!reversible(s.items[s.order[j]])) break;  // so every item in [i, j] is reversible
       const PointMm a = s.Eprev(i), si = s.S(i), ej = s.E(j);
       const double before = dist(a, si) + (j + 1 < n ? dist(ej, s.S(j + 1)) : 0);
       // reversed: item j first, entered at its old end; item i last, leaving at its old start
@@ -97,26 +95,30 @@ bool or_opt(Seq& s) {
   bool any = false;
   for (std::size_t len = 1; len <= 3; ++len) {
     for (std::size_t i = 0; i + len <= n; ++i) {
-      const double cur = travel_length(s.items, s.order, s.start, s.home);
-      // remove [i, i+len) and try every other gap
-      std::vector<std::size_t> ro, rs;
-      for (std::size_t k = 0; k < n; ++k)
-        if (k < i || k >= i + len) ro.push_back(s.order[k]), rs.push_back(s.start[k]);
-      double best = cur - 1e-9;
-      std::vector<std::size_t> bo, bs;
-      for (std::size_t g = 0; g <= ro.size(); ++g) {
-        if (g == i) continue;
-        std::vector<std::size_t> o = ro, st = rs;
-        o.insert(o.begin() + static_cast<long>(g), s.order.begin() + static_cast<long>(i), s.order.begin() + static_cast<long>(i + len));
-        st.insert(st.begin() + static_cast<long>(g), s.start.begin() + static_cast<long>(i), s.start.begin() + static_cast<long>(i + len));
-        const double c = travel_length(s.items, o, st, s.home);
-        if (c < best && precedence_ok(s.items, o)) best = c, bo = std::move(o), bs = std::move(st);
+      const std::size_t last = i + len - 1;
+      // taking [i, last] out joins its neighbours
+      const PointMm before = s.Eprev(i);
+      const double out_gain = dist(before, s.S(i)) + (last + 1 < n ? dist(s.E(last), s.S(last + 1)) : 0) -
+                              (last + 1 < n ? dist(before, s.S(last + 1)) : 0);
+      double best = 1e-9;
+      std::size_t best_gap = SIZE_MAX;
+      for (std::size_t g = 0; g <= n; ++g) {  // the gap before original position g
+        if (g >= i && g <= last + 1) continue;
+        const PointMm a = g == 0 ? s.home : s.E(g - 1);
+        const double in_cost = dist(a, s.S(i)) + (g < n ? dist(s.E(last), s.S(g)) - dist(a, s.S(g)) : 0);
+        if (out_gain - in_cost > best) best = out_gain - in_cost, best_gap = g;
       }
-      if (!bo.empty()) {
-        s.order = std::move(bo);
-        s.start = std::move(bs);
-        any = true;
+      if (best_gap == SIZE_MAX) continue;
+      std::vector<std::size_t> o, st;
+      for (std::size_t k = 0; k <= n; ++k) {
+        if (k == best_gap)
+          for (std::size_t m = i; m <= last; ++m) o.push_back(s.order[m]), st.push_back(s.start[m]);
+        if (k < n && (k < i || k > last)) o.push_back(s.order[k]), st.push_back(s.start[k]);
       }
+      if (!precedence_ok(s.items, o)) continue;
+      s.order = std::move(o);
+      s.start = std::move(st);
+      any = true;
     }
   }
   return any;

@@ -270,7 +270,8 @@ CutPlan plan_cuts(const LayoutSheet& sheet, const CutterProfile& profile, const 
       OrderOptions oo;
       oo.home = at;
       oo.forward_only = o.forward_only;
-      oo.max_back_mm = o.max_back_mm;
+      // the holder runs up to a blade offset off the outline, at the start and at the far end
+      oo.max_back_mm = std::max(0.0, o.max_back_mm - (plan.compensated ? 2 * offset : 0.0));
       r = order_items(items, oo);
     } else {
       // the baseline: layout order, each outline from its first point
@@ -282,7 +283,6 @@ CutPlan plan_cuts(const LayoutSheet& sheet, const CutterProfile& profile, const 
       }
       r.travel_mm = travel_length(items, r.order, r.start, at);
     }
-    plan.stats.max_back_mm = r.max_back_mm;
     ToolPath tp;
     tp.tool = knife->name;
     tp.speed = clamp(o.speed, profile.speed, "speed", profile.id, diag);
@@ -354,6 +354,13 @@ CutPlan plan_cuts(const LayoutSheet& sheet, const CutterProfile& profile, const 
         tp.polylines.push_back(path);
       }
       own.push_back(part);
+    }
+    // back moves of the knife's travel: how far each start lies behind the furthest y so far
+    double far = o.home.y;
+    for (std::size_t i = 0; i < tp.polylines.size(); ++i) {
+      if (own[i] == SIZE_MAX || tp.polylines[i].empty()) continue;
+      plan.stats.max_back_mm = std::max(plan.stats.max_back_mm, far - tp.polylines[i].front().y);
+      for (const PointMm& q : tp.polylines[i]) far = std::max(far, q.y);
     }
     plan.steps.push_back(std::move(tp));
     plan.owners.push_back(std::move(own));
