@@ -5,11 +5,13 @@
 #include <sstream>
 
 #include "core/common/error.hpp"
+#include "core/material/material.hpp"
 #include "devices/plan/svg_input.hpp"
 
 namespace coverit::cli {
 
 void PlanCliOptions::add_to(CLI::App& app) {
+  app.add_option("--material", material, "Material preset whose cut settings (passes, overcut, speed, force, from-back) apply");
   app.add_option("--passes", passes, "Times round each outline without lifting (felt, leather: 2-3)");
   app.add_option("--overcut-mm", overcut_mm, "Cut this far past the start of each closed outline (mm)");
   app.add_option("--lead-in-mm", lead_in_mm, "Start this far before the start corner, outside the part (mm)");
@@ -30,16 +32,27 @@ void PlanCliOptions::add_to(CLI::App& app) {
   app.add_option("--font", font, "Hershey .jhf font for labels (default: Roman simplex of hershey-fonts-data)");
 }
 
-devices::PlanOptions PlanCliOptions::to_options(std::optional<double> speed, std::optional<double> force) const {
+devices::PlanOptions PlanCliOptions::to_options(std::optional<double> speed, std::optional<double> force,
+                                                const devices::CutterProfile& profile) const {
   devices::PlanOptions o;
   auto bad = [](const std::string& opt, const std::string& what) { return UserError(opt, 0, what); };
-  if (passes < 1 || passes > 20) throw bad("--passes", std::to_string(passes) + " is out of range [1, 20]");
-  if (!(overcut_mm >= 0 && overcut_mm <= 100)) throw bad("--overcut-mm", "must be in [0, 100]");
+  if (passes && (*passes < 1 || *passes > 20)) throw bad("--passes", std::to_string(*passes) + " is out of range [1, 20]");
+  if (overcut_mm && !(*overcut_mm >= 0 && *overcut_mm <= 100)) throw bad("--overcut-mm", "must be in [0, 100]");
+  if (!material.empty()) {
+    const CutSettings c = find_material(material).cut_settings(profile.protocol);
+    o.passes = c.passes;
+    o.overcut_mm = c.overcut_mm;
+    o.speed = c.speed;
+    o.force = c.force;
+    o.mirror = c.from_back;
+    if (c.marking_tool == "none") o.labels = o.markings = false;
+    else o.pen = c.marking_tool;
+  }
   if (!(lead_in_mm >= 0 && lead_in_mm <= 50)) throw bad("--lead-in-mm", "must be in [0, 50]");
   if (!(max_back_mm >= 0)) throw bad("--max-back-mm", "must not be negative");
   if (blade_offset_mm && !(*blade_offset_mm >= 0 && *blade_offset_mm <= 10)) throw bad("--blade-offset-mm", "must be in [0, 10]");
-  o.passes = passes;
-  o.overcut_mm = overcut_mm;
+  if (passes) o.passes = *passes;
+  if (overcut_mm) o.overcut_mm = *overcut_mm;
   o.lead_in_mm = lead_in_mm;
   if (compensation == "auto") o.compensation = devices::Compensation::Auto;
   else if (compensation == "on") o.compensation = devices::Compensation::On;
@@ -49,10 +62,10 @@ devices::PlanOptions PlanCliOptions::to_options(std::optional<double> speed, std
   o.precut = !no_precut;
   o.forward_only = forward_only;
   o.max_back_mm = max_back_mm;
-  o.labels = !no_labels;
-  o.markings = !no_markings;
+  if (no_labels) o.labels = false;
+  if (no_markings) o.markings = false;
   o.label_parts = label_parts;
-  o.mirror = mirror;
+  if (mirror) o.mirror = true;
   o.rotate = rotate;
   o.optimise_order = !no_optimise;
   if (origin_mm.size() == 2) {
@@ -60,8 +73,8 @@ devices::PlanOptions PlanCliOptions::to_options(std::optional<double> speed, std
       throw bad("--origin-mm", "must be two numbers >= 0");
     o.origin_mm = {origin_mm[0], origin_mm[1]};
   }
-  o.speed = speed;
-  o.force = force;
+  if (speed) o.speed = speed;
+  if (force) o.force = force;
   o.pen_speed = pen_speed;
   o.pen_force = pen_force;
   o.font = font;

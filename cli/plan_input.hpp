@@ -11,8 +11,9 @@
 namespace coverit::cli {
 
 struct PlanCliOptions {
-  int passes = 1;
-  double overcut_mm = 1.0;
+  std::optional<int> passes;          // absent: the material's, else 1
+  std::optional<double> overcut_mm;   // absent: the material's, else 1 mm
+  std::string material;               // preset whose <cut> settings apply
   double lead_in_mm = 0;
   std::string compensation = "auto";
   std::optional<double> blade_offset_mm;
@@ -31,7 +32,9 @@ struct PlanCliOptions {
 
   void add_to(CLI::App& app);
   /// Checked options (UserError naming the option).
-  devices::PlanOptions to_options(std::optional<double> speed, std::optional<double> force) const;
+  /// Checked options (UserError naming the option); the material's cut settings for the
+  /// profile's family fill in what the command line leaves open.
+  devices::PlanOptions to_options(std::optional<double> speed, std::optional<double> force, const devices::CutterProfile& profile) const;
 };
 
 /// One sheet to plan: layout .json (sheet N), a Cover-it layout .svg, or a plain SVG

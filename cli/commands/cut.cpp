@@ -91,7 +91,7 @@ int run_cut(const CutArgs& a, const GlobalOptions& g) {
   std::vector<devices::PolylineMm> open_paths;
   const devices::LayoutSheet sheet = load_cut_sheet(a.file, a.sheet, &open_paths);
   if (sheet.outlines.empty() && open_paths.empty()) throw UserError(a.file, 0, "no outlines to cut (paths, polylines or polygons)");
-  devices::PlanOptions po = a.plan.to_options(a.speed, a.force);
+  devices::PlanOptions po = a.plan.to_options(a.speed, a.force, profile);
   po.knife = a.tool;
   std::vector<devices::ToolPath> steps;
   if (!sheet.outlines.empty()) {

@@ -32,7 +32,7 @@ int run_plan(const PlanArgs& a) {
   const devices::CutterProfile profile = devices::find_cutter_profile(dir, id);
   const devices::LayoutSheet sheet = load_cut_sheet(a.file, a.sheet);
   if (sheet.outlines.empty()) throw UserError(a.file, 0, "no closed outlines to plan");
-  const devices::CutPlan plan = devices::plan_cuts(sheet, profile, a.plan.to_options(a.speed, a.force));
+  const devices::CutPlan plan = devices::plan_cuts(sheet, profile, a.plan.to_options(a.speed, a.force, profile));
   if (!a.svg.empty()) {
     std::ofstream out(a.svg, std::ios::binary);
     if (!out) throw UserError(a.svg, 0, "cannot write");

@@ -84,6 +84,54 @@ double parse_number(const tinyxml2::XMLElement* e, const std::string& file, doub
   return v;
 }
 
+double attr_number(const tinyxml2::XMLElement* e, const tinyxml2::XMLAttribute* a, const std::string& file, double lo, double hi) {
+  const std::string t = trimmed(a->Value());
+  double v = 0;
+  const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
+  if (t.empty() || r.ec != std::errc() || r.ptr != t.data() + t.size() || !std::isfinite(v))
+    throw UserError(file, e->GetLineNum(), std::string("<cut>: attribute '") + a->Name() + "': '" + t + "' is not a number");
+  if (v < lo || v > hi)
+    throw UserError(file, e->GetLineNum(),
+                    std::string("<cut>: attribute '") + a->Name() + "': " + t + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  return v;
+}
+
+CutSettings parse_cut(const tinyxml2::XMLElement* e, const std::string& file) {
+  const std::size_t line = e->GetLineNum();
+  if (e->FirstChildElement() || (e->GetText() && !trimmed(e->GetText()).empty())) throw UserError(file, line, "<cut> takes attributes only");
+  CutSettings c;
+  bool family = false;
+  for (const tinyxml2::XMLAttribute* a = e->FirstAttribute(); a; a = a->Next()) {
+    const std::string_view n = a->Name();
+    const std::string v = trimmed(a->Value());
+    if (n == "family") {
+      if (v != "any" && v != "hpgl" && v != "gpgl" && v != "grbl") throw UserError(file, line, "<cut>: family '" + v + "' is not any, hpgl, gpgl or grbl");
+      c.family = v;
+      family = true;
+    } else if (n == "speed") {
+      c.speed = attr_number(e, a, file, 0, 1e6);
+    } else if (n == "force") {
+      c.force = attr_number(e, a, file, 0, 1e6);
+    } else if (n == "passes") {
+      const double p = attr_number(e, a, file, 1, 20);
+      if (p != std::floor(p)) throw UserError(file, line, "<cut>: passes must be a whole number");
+      c.passes = static_cast<int>(p);
+    } else if (n == "overcut-mm") {
+      c.overcut_mm = attr_number(e, a, file, 0, 20);
+    } else if (n == "marking-tool") {
+      if (v.empty()) throw UserError(file, line, "<cut>: marking-tool is empty");
+      c.marking_tool = v;
+    } else if (n == "from-back") {
+      if (v != "true" && v != "false") throw UserError(file, line, "<cut>: from-back '" + v + "' is not true or false");
+      c.from_back = v == "true";
+    } else {
+      throw UserError(file, line, "<cut>: unknown attribute '" + std::string(n) + "'");
+    }
+  }
+  if (!family) throw UserError(file, line, "<cut>: attribute 'family' is missing");
+  return c;
+}
+
 }  // namespace
 
 Material parse_material_xml(std::string_view xml, const std::string& file) {
@@ -105,6 +153,12 @@ Material parse_material_xml(std::string_view xml, const std::string& file) {
   for (const tinyxml2::XMLElement* e = root->FirstChildElement(); e; e = e->NextSiblingElement()) {
     const std::string n = e->Name();
     const std::size_t line = e->GetLineNum();
+    if (n == "cut") {
+      m.cut.push_back(parse_cut(e, file));
+      for (std::size_t k = 0; k + 1 < m.cut.size(); ++k)
+        if (m.cut[k].family == m.cut.back().family) throw UserError(file, line, "<cut family=\"" + m.cut.back().family + "\"> given twice");
+      continue;
+    }
     if (!seen.insert(n).second) throw UserError(file, line, "<" + n + "> given twice");
     if (e->FirstChildElement()) throw UserError(file, line, "<" + n + "> must hold text only");
     if (n == "description") {

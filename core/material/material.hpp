@@ -19,6 +19,17 @@ enum class Grain {
 std::optional<Grain> parse_grain(std::string_view s);
 std::string to_string(Grain g);
 
+/// How a material is cut on one cutter family: `<cut family="..."/>` in the preset.
+struct CutSettings {
+  std::string family = "any";        ///< cutter protocol ("hpgl", "gpgl", "grbl") or "any"
+  std::optional<double> speed;       ///< in that family's profile speed unit (clamped to the profile's range)
+  std::optional<double> force;       ///< in the profile's force unit (clamped to the profile's range)
+  int passes = 1;                    ///< times round each outline, [1, 20]
+  double overcut_mm = 1.0;           ///< cut past the start of each closed outline, mm, [0, 20]
+  std::string marking_tool = "pen";  ///< profile tool for markings and labels ("pen", "emboss", ...; "none": skip them)
+  bool from_back = false;            ///< cut from the back: the layout is mirrored (fur)
+};
+
 struct Material {
   std::string name;
   std::string description;
@@ -39,6 +50,17 @@ struct Material {
   /// direction; empty = any rotation (no grain). E.g. {0, 180} for woven grain, {0} for nap.
   std::vector<double> grain_rotations_deg;
   std::string file;           ///< where it was read from ("" when built in code)
+  /// Cut settings per cutter family (optional `<cut>` elements, one per family).
+  std::vector<CutSettings> cut;
+
+  /// The settings for a cutter family: its own, else "any", else the defaults.
+  CutSettings cut_settings(std::string_view family) const {
+    for (const CutSettings& c : cut)
+      if (c.family == family) return c;
+    for (const CutSettings& c : cut)
+      if (c.family == "any") return c;
+    return {};
+  }
 
   /// Same as stretch_limit (the name flattening uses).
   double max_l2_stretch() const { return stretch_limit; }

@@ -40,8 +40,7 @@ PolylineMm simplify_polyline(const PolylineMm& in, const SimplifyOptions& o) {
   if (p.size() < 3) return p;
   const bool closed = p.size() > 3 && std::hypot(p.front().x - p.back().x, p.front().y - p.back().y) < 1e-9;
   std::vector<char> keep(p.size(), 0);
-  keep[0] = 1;
-  keep[p.size() - 1] = 1;
+  for (std::size_t k : {std::size_t{0}, p.size() - 1}) keep.at(k) = 1;
   const double corner = o.keep_corner_deg * M_PI / 180.0;
   for (std::size_t i = 1; i + 1 < p.size(); ++i)
     if (std::abs(turn_angle(p[i - 1], p[i], p[i + 1])) > corner) keep[i] = 1;

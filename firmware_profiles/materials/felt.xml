@@ -10,4 +10,7 @@
   <one_sided>false</one_sided>
   <seam_allowance_mm>0</seam_allowance_mm>
   <grain_rotations_deg>any</grain_rotations_deg>
+  <cut family="any" passes="2" overcut-mm="1.5"/>
+  <cut family="gpgl" speed="3" force="33" passes="2" overcut-mm="1.5"/>
+  <cut family="grbl" speed="600" passes="2" overcut-mm="1.5"/>
 </material>

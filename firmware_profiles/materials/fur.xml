@@ -10,4 +10,6 @@
   <one_sided>true</one_sided>
   <seam_allowance_mm>6</seam_allowance_mm>
   <grain_rotations_deg>0</grain_rotations_deg>
+  <cut family="any" passes="1" overcut-mm="2" from-back="true"/>
+  <cut family="grbl" speed="500" passes="1" overcut-mm="2" from-back="true"/>
 </material>

@@ -10,4 +10,6 @@
   <one_sided>true</one_sided>
   <seam_allowance_mm>5</seam_allowance_mm>
   <grain_rotations_deg>0,180</grain_rotations_deg>
+  <cut family="any" passes="3" overcut-mm="1"/>
+  <cut family="grbl" speed="400" passes="3"/>
 </material>

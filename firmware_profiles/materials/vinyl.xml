@@ -10,4 +10,5 @@
   <one_sided>true</one_sided>
   <seam_allowance_mm>0</seam_allowance_mm>
   <grain_rotations_deg>any</grain_rotations_deg>
+  <cut family="any" passes="1" overcut-mm="0.5"/>
 </material>

@@ -69,3 +69,32 @@ TEST(MaterialFields, RotationsRoundTrip) {
   EXPECT_EQ(rotations_to_string({0, 180}), "0,180");
   EXPECT_EQ(*parse_rotations(rotations_to_string({0, 90.5})), (std::vector<double>{0, 90.5}));
 }
+
+TEST(MaterialCut, PerFamilySettingsAreReadStrictly) {
+  const std::string head = R"(<material name="t"><developability_tolerance>0.03</developability_tolerance><stretch_limit>1.02</stretch_limit>
+<max_linf_stretch>1.25</max_linf_stretch><thickness_mm>1</thickness_mm><grain>none</grain><one_sided>false</one_sided>
+<seam_allowance_mm>0</seam_allowance_mm><grain_rotations_deg>any</grain_rotations_deg>)";
+  const Material m = parse_material_xml(head + R"(<cut family="any" passes="2" overcut-mm="1.5"/><cut family="gpgl" speed="3" force="30" from-back="true"/></material>)", "t.xml");
+  ASSERT_EQ(m.cut.size(), 2u);
+  EXPECT_EQ(m.cut_settings("grbl").passes, 2);   // falls back to "any"
+  EXPECT_DOUBLE_EQ(*m.cut_settings("gpgl").force, 30);
+  EXPECT_TRUE(m.cut_settings("gpgl").from_back);
+  EXPECT_EQ(m.cut_settings("gpgl").passes, 1);
+  auto message = [&](const std::string& cut) {
+    try {
+      (void)parse_material_xml(head + cut + "</material>", "t.xml");
+    } catch (const UserError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message(R"(<cut family="any" depth="2"/>)").find("unknown attribute 'depth'"), std::string::npos);
+  EXPECT_NE(message(R"(<cut family="any" passes="30"/>)").find("out of range"), std::string::npos);
+  EXPECT_NE(message(R"(<cut passes="2"/>)").find("'family' is missing"), std::string::npos);
+  EXPECT_NE(message(R"(<cut family="any"/><cut family="any"/>)").find("given twice"), std::string::npos);
+  EXPECT_NE(message(R"(<cut family="laser"/>)").find("not any, hpgl"), std::string::npos);
+  EXPECT_NE(message(R"(<cut family="any">x</cut>)").find("attributes only"), std::string::npos);
+  // fur is cut from the back on every family
+  EXPECT_TRUE(find_material("fur").cut_settings("gpgl").from_back);
+  EXPECT_TRUE(find_material("fur").cut_settings("grbl").from_back);
+}
