@@ -46,3 +46,12 @@ coverit_add_test(test_devices_plan plan_test.cpp coverit_devices)
 target_compile_definitions(test_devices_plan PRIVATE ${COVERIT_DEVICE_TEST_DEFS})
 coverit_add_test(test_devices_plan_sim plan_sim_test.cpp coverit_devices coverit_simulators)
 target_compile_definitions(test_devices_plan_sim PRIVATE ${COVERIT_DEVICE_TEST_DEFS})
+
+# The planner through the CLI: coverit plan (lengths, fit errors) and coverit cut sending
+# the planned paths (20 parts and the blade-orienting pre-cut) to the GRBL simulator.
+add_test(NAME cli_plan_layout COMMAND coverit plan ${CMAKE_CURRENT_SOURCE_DIR}/layout_20.json --device grbl-drag-knife --json)
+set_tests_properties(cli_plan_layout PROPERTIES TIMEOUT 60 PASS_REGULAR_EXPRESSION "\"compensated\": true")
+add_test(NAME cli_plan_does_not_fit COMMAND coverit plan ${CMAKE_CURRENT_SOURCE_DIR}/layout_20.json --device grbl-drag-knife --origin-mm 0,390)
+set_tests_properties(cli_plan_does_not_fit PROPERTIES TIMEOUT 60 PASS_REGULAR_EXPRESSION "does not fit the cut area of grbl-drag-knife .*too long by")
+add_test(NAME cli_cut_planned_sim COMMAND coverit cut ${CMAKE_CURRENT_SOURCE_DIR}/layout_20.json --device sim:grbl-drag-knife --sim-speed 100 --json)
+set_tests_properties(cli_cut_planned_sim PROPERTIES TIMEOUT 60 PASS_REGULAR_EXPRESSION "\"outlines_done\": 21" FAIL_REGULAR_EXPRESSION "\"overflows\": [1-9]")
