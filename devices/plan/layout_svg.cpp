@@ -27,7 +27,29 @@ double number_prefix(std::string_view s, bool* ok) {
   return v;
 }
 
-/// Parses an SVG path of M/L/H/V/Z (absolute or relative) into polylines.
+constexpr double kCurveToleranceMm = 0.01;  // Bezier curves are flattened to this, mm (in user units x scale ~ mm)
+
+double chord_distance(PointMm p, PointMm a, PointMm b) {
+  const double dx = b.x - a.x, dy = b.y - a.y, l = std::hypot(dx, dy);
+  if (l < 1e-12) return std::hypot(p.x - a.x, p.y - a.y);
+  return std::abs((p.x - a.x) * dy - (p.y - a.y) * dx) / l;
+}
+
+/// Cubic Bezier a, b, c, e flattened by subdivision until the control points lie within
+/// tol of the chord; appends the points after a.
+void flatten_cubic(PolylineMm& out, PointMm a, PointMm b, PointMm c, PointMm e, double tol, int depth = 0) {
+  if (depth >= 16 || std::max(chord_distance(b, a, e), chord_distance(c, a, e)) <= tol) {
+    out.push_back(e);
+    return;
+  }
+  auto mid = [](PointMm p, PointMm q) { return PointMm{(p.x + q.x) / 2, (p.y + q.y) / 2}; };
+  const PointMm ab = mid(a, b), bc = mid(b, c), ce = mid(c, e), abc = mid(ab, bc), bce = mid(bc, ce), m = mid(abc, bce);
+  flatten_cubic(out, a, ab, abc, m, tol, depth + 1);
+  flatten_cubic(out, m, bce, ce, e, tol, depth + 1);
+}
+
+/// Parses an SVG path of M/L/H/V/Z and Bezier curves C/Q (absolute or relative, curves
+/// flattened to kCurveToleranceMm) into polylines.
 std::vector<PolylineMm> parse_path(std::string_view d, const std::string& file, int line) {
   std::vector<PolylineMm> out;
   PointMm cur{}, start{};
@@ -56,8 +78,8 @@ std::vector<PolylineMm> parse_path(std::string_view d, const std::string& file, 
         cur = start;
         continue;
       }
-      if (std::string_view("MmLlHhVv").find(cmd) == std::string_view::npos)
-        throw UserError(file, static_cast<std::size_t>(line), std::string("<path>: command '") + cmd + "' is not supported (M, L, H, V, Z only)");
+      if (std::string_view("MmLlHhVvCcQq").find(cmd) == std::string_view::npos)
+        throw UserError(file, static_cast<std::size_t>(line), std::string("<path>: command '") + cmd + "' is not supported (M, L, H, V, C, Q, Z only)");
     } else if (cmd == 0) {
       throw UserError(file, static_cast<std::size_t>(line), "<path>: d must start with a command");
     }
@@ -90,6 +112,26 @@ std::vector<PolylineMm> parse_path(std::string_view d, const std::string& file, 
         cur.y = rel ? cur.y + y : y;
         if (out.empty()) out.push_back({});
         out.back().push_back(cur);
+        break;
+      }
+      case 'C':
+      case 'Q': {
+        const bool cubic = std::toupper(static_cast<unsigned char>(cmd)) == 'C';
+        PointMm q[3];
+        for (int k = 0; k < (cubic ? 3 : 2); ++k) {
+          const double x = num(), y = num();
+          q[k] = rel ? PointMm{cur.x + x, cur.y + y} : PointMm{x, y};
+        }
+        if (out.empty()) out.push_back({cur});
+        if (cubic) {
+          flatten_cubic(out.back(), cur, q[0], q[1], q[2], kCurveToleranceMm);
+          cur = q[2];
+        } else {  // the quadratic as a cubic
+          const PointMm c1{cur.x + 2.0 / 3 * (q[0].x - cur.x), cur.y + 2.0 / 3 * (q[0].y - cur.y)};
+          const PointMm c2{q[1].x + 2.0 / 3 * (q[0].x - q[1].x), q[1].y + 2.0 / 3 * (q[0].y - q[1].y)};
+          flatten_cubic(out.back(), cur, c1, c2, q[1], kCurveToleranceMm);
+          cur = q[1];
+        }
         break;
       }
       default: break;

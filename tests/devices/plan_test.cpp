@@ -177,7 +177,17 @@ TEST(LayoutInput, ReadsMarkingsLabelsAndTheCoverSvg) {
   EXPECT_EQ(s.loose_markings.size(), 1u);
   ASSERT_EQ(s.labels[1].size(), 1u);
   EXPECT_DOUBLE_EQ(s.labels[1][0].rotation_deg, 30);
-  EXPECT_THROW(parse_layout_svg(R"(<svg viewBox="0 0 10 10"><g id="cut"><path d="M0 0 C1 1 2 2 3 3"/></g></svg>)", "c.svg"), UserError);
+  EXPECT_THROW(parse_layout_svg(R"(<svg viewBox="0 0 10 10"><g id="cut"><path d="M0 0 A1 1 0 0 1 3 3"/></g></svg>)", "c.svg"), UserError);
+  // curves are flattened: a circle of radius 5 from four cubic arcs, within 0.01 mm
+  const double k = 0.5522847498 * 5;
+  const std::string circle = "<svg viewBox=\"0 0 20 20\"><g id=\"cut\"><path d=\"M15 10 C15 " + std::to_string(10 + k) + " " +
+                             std::to_string(10 + k) + " 15 10 15 C" + std::to_string(10 - k) + " 15 5 " + std::to_string(10 + k) +
+                             " 5 10 C5 " + std::to_string(10 - k) + " " + std::to_string(10 - k) + " 5 10 5 c" + std::to_string(k) +
+                             " 0 5 " + std::to_string(5 - k) + " 5 5 Z\"/></g></svg>";
+  const LayoutSheet cs = parse_layout_svg(circle, "circle.svg");
+  ASSERT_EQ(cs.outlines.size(), 1u);
+  EXPECT_GT(cs.outlines[0].size(), 16u);
+  for (const PointMm& q : cs.outlines[0]) EXPECT_NEAR(std::hypot(q.x - 10, q.y - 10), 5, 0.01);
 }
 
 TEST(Plan, DoesNotFitSaysByHowMuch) {
@@ -214,6 +224,9 @@ TEST(Plan, ClampsSpeedAndForceWithWarnings) {
   EXPECT_NE(c.diagnostics[0].find("clamped to 60"), std::string::npos) << c.diagnostics[0];
   EXPECT_FALSE(c.compensated);  // GP-GL: the firmware compensates (FC)
   EXPECT_GT(c.stats.seconds, 0);
+  const std::string svg = plan_svg(c, p);
+  EXPECT_NE(svg.find("<g id=\"cut\">"), std::string::npos);
+  EXPECT_NE(svg.find("<g id=\"travel\">"), std::string::npos);
 }
 
 TEST(Plan, PenFirstInnerBeforeOuterMirrorAndCompensation) {
