@@ -13,6 +13,8 @@ add_executable(coverit
   commands/flatten.cpp
   commands/guide.cpp
   commands/nest.cpp
+  commands/print.cpp
+  print_stream.cpp
 )
 target_link_libraries(coverit PRIVATE coverit_core CLI11::CLI11 nlohmann_json::nlohmann_json)
 coverit_configure_target(coverit)

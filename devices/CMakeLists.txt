@@ -4,11 +4,13 @@ pkg_check_modules(LIBSERIALPORT REQUIRED IMPORTED_TARGET libserialport)
 
 add_library(coverit_devices STATIC
   profile/cutter_profile.cpp
+  profile/printer_profile.cpp
   protocol/toolpath.cpp
   protocol/numbers.cpp
   protocol/hpgl.cpp
   protocol/gpgl.cpp
   protocol/grbl.cpp
+  protocol/marlin.cpp
   transport/fd_transport.cpp
   transport/termios_transport.cpp
   transport/tcp_transport.cpp
@@ -21,6 +23,9 @@ add_library(coverit_devices STATIC
   driver/hpgl_driver.cpp
   driver/gpgl_driver.cpp
   driver/grbl_driver.cpp
+  driver/gcode_program.cpp
+  driver/print_journal.cpp
+  driver/marlin_driver.cpp
 )
 target_include_directories(coverit_devices PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(coverit_devices PRIVATE COVERIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -7,6 +7,8 @@ add_library(coverit_simulators STATIC
   gpgl_sim.cpp
   grbl_sim.cpp
   sim_server.cpp
+  marlin_sim.cpp
+  marlin_sim_server.cpp
 )
 target_include_directories(coverit_simulators PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(coverit_simulators PUBLIC coverit_devices Threads::Threads)

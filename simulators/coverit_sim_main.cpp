@@ -9,16 +9,17 @@
 #include <thread>
 
 #include "devices/profile/cutter_profile.hpp"
+#include "simulators/marlin_sim.hpp"
 #include "simulators/sim_server.hpp"
 
 namespace {
-volatile std::sig_atomic_t g_stop = 0;  // set by the signal handler only
+volatile int g_stop = 0;  // set by the signal handler only (int is sig_atomic_t on Linux)
 extern "C" void on_signal(int) { g_stop = 1; }
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace coverit;
-  CLI::App app{"coverit-sim: virtual HPGL/GP-GL/GRBL cutters on a pty or TCP port.", "coverit-sim"};
+  CLI::App app{"coverit-sim: virtual HPGL/GP-GL/GRBL cutters (pty or TCP) and Marlin printers (pty).", "coverit-sim"};
   app.set_version_flag("--version", std::string("coverit-sim ") + COVERIT_VERSION);
   std::string profile_name, record, profiles_dir;
   bool pty = false;
@@ -43,12 +44,31 @@ int main(int argc, char** argv) {
   app.add_option("--disconnect-after", disconnect_after, "Fault: hang up after N bytes");
   app.add_flag("--no-media", no_media, "Report no media loaded");
   app.add_option("--seconds", seconds, "Exit after this many seconds (0: run until a signal)");
+  double latency_ms = 0, corrupt = 0;
+  app.add_option("--latency-ms", latency_ms, "Printers: round-trip latency of the simulated serial link (ms)");
+  app.add_option("--corrupt", corrupt, "Printers: probability that a byte is changed on the wire, both ways");
   CLI11_PARSE(app, argc, argv);
   if (pty == (tcp_port >= 0)) {
     std::cerr << "coverit-sim: give exactly one of --pty or --tcp PORT\n";
     return 2;
   }
   try {
+    // A printer profile id (firmware_profiles/printers): the virtual Marlin printer.
+    const auto printers = profiles_dir.empty() ? devices::default_printer_profile_dir() : std::filesystem::path(profiles_dir);
+    if (std::filesystem::is_regular_file(printers / (profile_name + ".xml"))) {
+      if (!pty) throw std::runtime_error("a printer simulator serves on --pty only");
+      const auto pp = devices::find_printer_profile(printers, profile_name);
+      simulators::MarlinSimOptions mo;
+      mo.speed_factor = speed_factor;
+      mo.baud = baud;
+      mo.latency_ms = latency_ms;
+      mo.dtr_reset = pp.serial.dtr_reset;
+      mo.faults.seed = seed;
+      mo.faults.corrupt_to_printer = mo.faults.corrupt_to_host = corrupt;
+      std::signal(SIGINT, on_signal);
+      std::signal(SIGTERM, on_signal);
+      return simulators::run_marlin_sim_command(pp, mo, seconds, &g_stop);
+    }
     const auto dir = profiles_dir.empty() ? devices::default_cutter_profile_dir() : std::filesystem::path(profiles_dir);
     const devices::CutterProfile profile = devices::find_cutter_profile(dir, profile_name);
     simulators::SimOptions o;

@@ -17,6 +17,7 @@ void register_segment(CLI::App& app, GlobalOptions& g);
 void register_flatten(CLI::App& app, GlobalOptions& g);
 void register_guide(CLI::App& app, GlobalOptions& g);
 void register_nest(CLI::App& app, GlobalOptions& g);
+void register_print(CLI::App& app, GlobalOptions& g);
 
 /// Adds every subcommand, in the order --help lists them.
 inline void register_commands(CLI::App& app, GlobalOptions& g) {
@@ -31,6 +32,7 @@ inline void register_commands(CLI::App& app, GlobalOptions& g) {
   register_flatten(app, g);
   register_guide(app, g);
   register_nest(app, g);
+  register_print(app, g);
 }
 
 }  // namespace coverit::cli
