@@ -50,8 +50,9 @@ PrinterMaterial read_material(const Reader& m, const PrinterProfile& p) {
                                            std::string("gyroid"));
   x.nozzle_c = m.num("nozzle-c", 150, p.extruder.max_temp_c);
   x.first_layer_nozzle_c = m.opt_num("first-layer-nozzle-c", 150, p.extruder.max_temp_c).value_or(x.nozzle_c);
-  x.bed_c = m.num("bed-c", 0, std::max(p.bed.max_temp_c, 0.0));
-  x.first_layer_bed_c = m.opt_num("first-layer-bed-c", 0, std::max(p.bed.max_temp_c, 0.0)).value_or(x.bed_c);
+  const double bed_max = p.bed.max_temp_c > 0 ? p.bed.max_temp_c : 150;  // no heated bed: checked below
+  x.bed_c = m.num("bed-c", 0, bed_max);
+  x.first_layer_bed_c = m.opt_num("first-layer-bed-c", 0, bed_max).value_or(x.bed_c);
   x.fan_percent = m.opt_num("fan-percent", 0, 100).value_or(100);
   x.print_speed_mm_s = m.opt_num("print-speed-mm-s", 1, p.max_feed_mm_s).value_or(std::min(60.0, p.max_feed_mm_s));
   return x;

@@ -8,3 +8,6 @@ coverit_add_test(test_cli_flatten_command flatten_command_test.cpp nlohmann_json
 add_dependencies(test_cli_flatten_command coverit)
 coverit_add_test(test_cli_nest nest_cli_test.cpp nlohmann_json::nlohmann_json)
 add_dependencies(test_cli_nest coverit)
+coverit_add_test(test_cli_print_stream print_cli_test.cpp coverit_devices coverit_simulators)
+target_compile_definitions(test_cli_print_stream PRIVATE COVERIT_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_cli_print_stream coverit)

@@ -1,6 +1,6 @@
 # Tests of devices/: profiles, codecs, transports, drivers against the simulators.
 set(COVERIT_DEVICE_TEST_DEFS COVERIT_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-foreach(t profile hpgl gpgl grbl)
+foreach(t profile hpgl gpgl grbl marlin)
   coverit_add_test(test_devices_${t} ${t}_test.cpp coverit_devices)
   target_compile_definitions(test_devices_${t} PRIVATE ${COVERIT_DEVICE_TEST_DEFS})
 endforeach()
@@ -11,6 +11,8 @@ target_compile_definitions(test_devices_hp2xx PRIVATE ${COVERIT_DEVICE_TEST_DEFS
 coverit_add_test(test_devices_control control_test.cpp coverit_devices coverit_simulators)
 target_compile_definitions(test_devices_control PRIVATE ${COVERIT_DEVICE_TEST_DEFS})
 coverit_add_test(test_devices_layout layout_test.cpp coverit_devices)
+coverit_add_test(test_devices_marlin_sim marlin_sim_test.cpp coverit_devices coverit_simulators)
+target_compile_definitions(test_devices_marlin_sim PRIVATE ${COVERIT_DEVICE_TEST_DEFS})
 
 # GP-GL through the real libusb transport against the umockdev-attached virtual Silhouette.
 # The test process needs libumockdev-preload in LD_PRELOAD: ctest runs it (and its test

@@ -116,3 +116,91 @@ TEST(CutterProfiles, Unescape) {
   EXPECT_FALSE(unescape_bytes("\\xg0"));
   EXPECT_FALSE(unescape_bytes("abc\\"));
 }
+
+// ---- Printer profiles (firmware_profiles/printers) ----
+#include "devices/profile/printer_profile.hpp"
+
+TEST(PrinterProfiles, EveryShippedProfileLoads) {
+  const auto all = load_printer_profiles(src() / "firmware_profiles" / "printers");
+  ASSERT_GE(all.size(), 3u);
+  for (const PrinterProfile& p : all) {
+    SCOPED_TRACE(p.id);
+    EXPECT_FALSE(p.vendor.empty());
+    EXPECT_TRUE(p.serial.baud == 115200 || p.serial.baud == 250000);
+    EXPECT_GT(p.bed.width_mm, 100);
+    EXPECT_GE(p.firmware.rx_buffer_bytes, 64);
+    EXPECT_GE(p.firmware.command_buffer, 1);
+    EXPECT_FALSE(p.start_gcode.empty());
+    EXPECT_FALSE(p.end_gcode.empty());
+    ASSERT_NE(p.find_material("pla"), nullptr);
+    for (const PrinterMaterial& m : p.materials) {
+      EXPECT_LE(m.layer_height_mm, 0.8 * p.extruder.nozzle_mm);
+      EXPECT_LE(m.nozzle_c, p.extruder.max_temp_c);
+      EXPECT_LE(m.bed_c, p.bed.max_temp_c);
+    }
+  }
+  for (const char* id : {"prusa-mk3s", "creality-ender3", "generic-marlin2"})
+    EXPECT_TRUE(std::any_of(all.begin(), all.end(), [&](const PrinterProfile& p) { return p.id == id; })) << id;
+}
+
+TEST(PrinterProfiles, FactsOfTheListedPrinters) {
+  const auto dir = src() / "firmware_profiles" / "printers";
+  const auto mk3s = find_printer_profile(dir, "prusa-mk3s");
+  EXPECT_EQ(mk3s.bed.width_mm, 250);
+  EXPECT_EQ(mk3s.bed.depth_mm, 210);
+  EXPECT_EQ(mk3s.bed.height_mm, 210);
+  EXPECT_EQ(mk3s.serial.baud, 115200);
+  EXPECT_TRUE(mk3s.serial.dtr_reset);
+  EXPECT_FALSE(mk3s.firmware.advanced_ok);
+  EXPECT_TRUE(mk3s.firmware.ok_after_resend);
+  EXPECT_EQ(mk3s.firmware.rx_buffer_bytes, 128);
+  EXPECT_EQ(mk3s.extruder.filament_mm, 1.75);
+  EXPECT_EQ(mk3s.find_material("petg")->bed_c, 90);
+  const auto ender = find_printer_profile(dir, "creality-ender3");
+  EXPECT_EQ(ender.bed.width_mm, 220);
+  EXPECT_EQ(ender.bed.height_mm, 250);
+  EXPECT_EQ(ender.firmware.command_buffer, 4);
+  const auto m2 = find_printer_profile(dir, "generic-marlin2");
+  EXPECT_EQ(m2.serial.baud, 250000);
+  EXPECT_TRUE(m2.firmware.advanced_ok);
+  EXPECT_TRUE(m2.firmware.emergency_parser);
+  EXPECT_FALSE(m2.firmware.ok_after_resend);
+  EXPECT_NE(std::find(m2.firmware.capabilities.begin(), m2.firmware.capabilities.end(), "AUTOREPORT_TEMP"), m2.firmware.capabilities.end());
+  EXPECT_NE(m2.start_gcode.find("G28\n"), std::string::npos);  // indentation trimmed, one command a line
+}
+
+TEST(PrinterProfiles, UnknownIdListsTheKnownOnes) {
+  try {
+    find_printer_profile(src() / "firmware_profiles" / "printers", "no-such-printer");
+    FAIL();
+  } catch (const UserError& e) {
+    EXPECT_NE(std::string(e.what()).find("prusa-mk3s"), std::string::npos) << e.what();
+  }
+}
+
+TEST(PrinterProfiles, EveryMalformedProfileGivesFileAndLine) {
+  const auto dir = src() / "tests" / "devices" / "printer_profiles_bad";
+  int checked = 0;
+  const std::regex expect_re("<!-- expect-line: ([0-9]+) expect: (.*) -->");
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    if (e.path().extension() != ".xml") continue;
+    SCOPED_TRACE(e.path().filename().string());
+    std::ifstream in(e.path());
+    std::string first;
+    std::getline(in, first);
+    std::smatch m;
+    ASSERT_TRUE(std::regex_match(first, m, expect_re)) << "corpus file lacks its expect comment";
+    const std::size_t line = std::stoul(m[1]);
+    try {
+      load_printer_profile(e.path());
+      ADD_FAILURE() << "loaded a malformed profile";
+    } catch (const UserError& err) {
+      const std::string msg = err.what();
+      EXPECT_EQ(err.line(), line) << msg;
+      EXPECT_NE(msg.find(e.path().string() + ":" + std::to_string(line) + ":"), std::string::npos) << msg;
+      EXPECT_NE(msg.find(std::string(m[2])), std::string::npos) << msg;
+    }
+    ++checked;
+  }
+  EXPECT_GE(checked, 15);
+}
