@@ -200,6 +200,11 @@ struct MarlinSession::Impl {
                    r.text.find("MINTEMP") != std::string::npos || r.text.find("MAXTEMP") != std::string::npos)
             fatal = "printer error: " + r.text;
           break;
+        case mp::ReplyKind::Other:
+          // An unreadable reply while lines are in flight may be an "ok" garbled on the
+          // wire: ask at once instead of waiting for the ok timeout.
+          if (!inflight.empty() && nudge_cover.empty()) nudge();
+          break;
         default: break;
       }
     }

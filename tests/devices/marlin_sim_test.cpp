@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <sstream>
 #include <thread>
@@ -172,7 +173,7 @@ TEST_P(Corruption, OnePercentBothWaysLosesNothingAndRunsNothingTwice) {
   const TestPrint tp = make_print(20, 500);  // ~10k lines
   const GcodeProgram prog = parse_gcode(tp.text, "square.gcode");
   MarlinOptions o = fast_options();
-  o.ok_timeout = 100ms;
+  o.ok_timeout = 25ms;  // the simulator runs 2000x: nothing legitimate takes this long without busy:
   MarlinSession s(*b.link, b.profile, o);
   ASSERT_EQ(s.connect(deadline_in(10s)), "");
   PrintControl c;
@@ -180,6 +181,9 @@ TEST_P(Corruption, OnePercentBothWaysLosesNothingAndRunsNothingTwice) {
   ASSERT_TRUE(r.ok()) << r.error;
   b.wait_idle();
   const auto st = b.stats();
+  std::printf("%s: %zu lines in %.1f s; bytes corrupted to the printer %zu of %zu, to the host %zu; %zu line errors, %zu resends, %zu nudges\n",
+              GetParam(), prog.lines.size(), r.seconds, st.corrupted_in, st.received + st.overflows, st.corrupted_out, st.line_errors,
+              r.progress.resends, r.progress.nudges);
   EXPECT_GT(st.corrupted_in, 500u);
   EXPECT_GT(st.corrupted_out, 100u);
   EXPECT_GT(r.progress.resends, 100u);
