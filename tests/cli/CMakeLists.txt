@@ -12,3 +12,6 @@ coverit_add_test(test_cli_slice slice_command_test.cpp nlohmann_json::nlohmann_j
 add_dependencies(test_cli_slice coverit)
 coverit_add_test(test_cli_print_acceptance print_acceptance_test.cpp nlohmann_json::nlohmann_json)
 add_dependencies(test_cli_print_acceptance coverit)
+coverit_add_test(test_cli_print_stream print_cli_test.cpp coverit_devices coverit_simulators)
+target_compile_definitions(test_cli_print_stream PRIVATE COVERIT_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_cli_print_stream coverit)
