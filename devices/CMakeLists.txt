@@ -5,6 +5,7 @@ pkg_check_modules(LIBSERIALPORT REQUIRED IMPORTED_TARGET libserialport)
 add_library(coverit_devices STATIC
   profile/cutter_profile.cpp
   profile/printer_profile.cpp
+  profile/printer_slicer_settings.cpp
   protocol/toolpath.cpp
   protocol/numbers.cpp
   protocol/hpgl.cpp

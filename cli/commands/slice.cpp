@@ -1,6 +1,7 @@
 // coverit slice MODEL --out FILE.gcode: G-code from PrusaSlicer (core/print/slicer.hpp).
-// The printer profiles (--printer PROFILE) join later; for now the settings are the
-// generic Marlin 2 defaults with a few overrides.
+// Settings from a printer profile and one of its materials (--printer ID --material NAME,
+// devices/profile/printer_slicer_settings.hpp), else the generic Marlin 2 defaults; the
+// flags below override either.
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -11,12 +12,14 @@
 #include "cli/commands/commands.hpp"
 #include "core/common/error.hpp"
 #include "core/print/slicer.hpp"
+#include "devices/profile/printer_slicer_settings.hpp"
 
 namespace coverit::cli {
 namespace {
 
 struct SliceArgs {
   std::string file, out, bed, engine;
+  std::string printer, material = "pla", profiles;
   std::optional<double> layer_height, nozzle_temp, bed_temp;
   double timeout_s = 300;
   bool json = false;
@@ -52,6 +55,11 @@ std::string duration(double s) {
 
 void run_slice(const SliceArgs& a, const GlobalOptions& g) {
   SlicerSettings s;
+  if (!a.printer.empty()) {
+    const auto dir = a.profiles.empty() ? devices::default_printer_profile_dir() : std::filesystem::path(a.profiles);
+    const devices::PrinterProfile p = devices::find_printer_profile(dir, a.printer);
+    s = devices::slicer_settings(p, devices::printer_material(p, a.material));
+  }
   if (a.layer_height) {
     if (!(*a.layer_height > 0) || !std::isfinite(*a.layer_height)) throw UserError("--layer-height", 0, "must be a positive number of mm");
     s.layer_height_mm = *a.layer_height;
@@ -137,6 +145,10 @@ void register_slice(CLI::App& app, GlobalOptions& g) {
   CLI::App* sub = app.add_subcommand("slice", "Slice a model (3MF, STL) into G-code with PrusaSlicer (prusa-slicer, headless)");
   sub->add_option("MODEL", args->file, "Model to print (3MF or STL; OBJ/OFF/PLY are converted)")->required();
   sub->add_option("--out", args->out, "G-code file to write")->required();
+  sub->add_option("--printer", args->printer, "Printer profile id (firmware_profiles/printers): bed, nozzle, start/end G-code")
+      ->type_name("ID");
+  sub->add_option("--material", args->material, "With --printer: the profile's material (default pla)")->type_name("NAME");
+  sub->add_option("--profiles", args->profiles, "Folder of printer profiles (default: the shipped ones)")->type_name("DIR");
   sub->add_option("--layer-height", args->layer_height, "Layer height, mm (default 0.2)")->type_name("MM");
   sub->add_option("--nozzle-temp", args->nozzle_temp, "Nozzle temperature, °C, all layers (default 215 first, 210 then)")->type_name("C");
   sub->add_option("--bed-temp", args->bed_temp, "Bed temperature, °C, all layers (default 60)")->type_name("C");

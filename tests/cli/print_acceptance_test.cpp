@@ -2,7 +2,9 @@
 // bunny (100 mm, felt) writes print.3mf and print.stl with grooves; PrusaSlicer reads the
 // 3MF as manifold, ADMesh finds nothing to fix in the STL, and our 3MF reader gets back
 // what the STL holds. prusa-slicer and admesh come with scripts/setup.sh: when they are
-// missing the test fails (it does not skip).
+// missing the test fails (it does not skip). Issue 10's end to end: `coverit print
+// print.3mf` slices it with the printer profile and streams it to a printer simulator,
+// whose executed moves equal the G-code file's, move for move.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -11,12 +13,17 @@
 #include <fstream>
 #include <regex>
 #include <sstream>
+#include <thread>
 
 #include "core/mesh/mesh_io.hpp"
 #include "core/mesh/validate.hpp"
+#include "devices/driver/gcode_program.hpp"
+#include "devices/profile/printer_profile.hpp"
+#include "simulators/marlin_sim.hpp"
 #include "tests/support/test_support.hpp"
 
 using namespace coverit;
+using namespace std::chrono_literals;
 
 namespace {
 
@@ -160,4 +167,105 @@ TEST_F(PrintAcceptance, The3mfReadsBackAsTheStlHoldsIt) {
   for (std::size_t f = 0; f < a.num_faces(); ++f)
     for (int i = 0; i < 3; ++i) worst = std::max(worst, norm(a.vertices[a.faces[f][i]] - b.vertices[b.faces[f][i]]));
   EXPECT_LT(worst, 1e-4);
+}
+
+namespace {
+
+struct Pos {
+  double x = 0, y = 0, z = 0, e = 0;
+};
+
+// A reference reading of the G-code file: the position after every G0/G1/G28, with
+// G90/G91, M82/M83 and G92 as Marlin has them. Independent of the simulator's code.
+std::vector<Pos> file_moves(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  std::string line;
+  std::vector<Pos> out;
+  Pos p;
+  bool abs_xyz = true, abs_e = true;
+  auto word = [](const std::string& t, char letter, double* v) {
+    for (std::size_t i = 1; i < t.size(); ++i)
+      if (t[i] == letter && t[i - 1] == ' ') {
+        if (v) *v = std::strtod(t.c_str() + i + 1, nullptr);
+        return true;
+      }
+    return false;
+  };
+  while (std::getline(in, line)) {
+    if (const auto c = line.find(';'); c != std::string::npos) line.resize(c);
+    while (!line.empty() && (line.back() == ' ' || line.back() == '\r' || line.back() == '\t')) line.pop_back();
+    if (line.empty()) continue;
+    const std::string cmd = line.substr(0, line.find(' '));
+    double v = 0;
+    if (cmd == "G0" || cmd == "G1") {
+      if (word(line, 'X', &v)) p.x = abs_xyz ? v : p.x + v;
+      if (word(line, 'Y', &v)) p.y = abs_xyz ? v : p.y + v;
+      if (word(line, 'Z', &v)) p.z = abs_xyz ? v : p.z + v;
+      if (word(line, 'E', &v)) p.e = (abs_xyz && abs_e) ? v : p.e + v;
+      out.push_back(p);
+    } else if (cmd == "G28") {
+      const bool ax = word(line, 'X', nullptr), ay = word(line, 'Y', nullptr), az = word(line, 'Z', nullptr);
+      if (!ax && !ay && !az) p.x = p.y = p.z = 0;
+      if (ax) p.x = 0;
+      if (ay) p.y = 0;
+      if (az) p.z = 0;
+      out.push_back(p);
+    } else if (cmd == "G90") {
+      abs_xyz = abs_e = true;
+    } else if (cmd == "G91") {
+      abs_xyz = abs_e = false;
+    } else if (cmd == "M82") {
+      abs_e = true;
+    } else if (cmd == "M83") {
+      abs_e = false;
+    } else if (cmd == "G92") {
+      const bool any = word(line, 'X', nullptr) || word(line, 'Y', nullptr) || word(line, 'Z', nullptr) || word(line, 'E', nullptr);
+      if (!any) p = Pos{};
+      if (word(line, 'X', &v)) p.x = v;
+      if (word(line, 'Y', &v)) p.y = v;
+      if (word(line, 'Z', &v)) p.z = v;
+      if (word(line, 'E', &v)) p.e = v;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_F(PrintAcceptance, SlicedAndPrintedOnTheSimulatorMoveForMove) {
+  const auto profile = devices::find_printer_profile(
+      std::filesystem::path(COVERIT_TEST_SOURCE_DIR) / "firmware_profiles" / "printers", "generic-marlin2");
+  simulators::MarlinSimOptions so;
+  so.speed_factor = 2000;  // motion and heating; the serial line is not paced
+  auto server = simulators::MarlinSimServer::on_pty(profile, so);
+  const auto model = *out_ / "print.3mf";
+  const auto r = test::run_bin("coverit", "print " + q(model) + " --y-up --printer generic-marlin2@" + server->path() + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  EXPECT_NE(r.out.find("\"state\": \"done\""), std::string::npos) << r.out;
+  const auto gcode = *out_ / "print.gcode";
+  ASSERT_TRUE(std::filesystem::exists(gcode));
+  for (int i = 0; i < 5000 && !server->with([](const simulators::MarlinSim& s) { return s.idle(); }); ++i)
+    std::this_thread::sleep_for(2ms);
+  const auto got = server->with([](const simulators::MarlinSim& s) { return s.moves(); });
+  server->stop();
+  const std::vector<Pos> want = file_moves(gcode);
+  ASSERT_GT(want.size(), 10000u) << "the sliced bunny should be a real print";
+  ASSERT_EQ(got.size(), want.size());
+  long prev_line = -1;
+  for (std::size_t i = 0; i < want.size(); ++i) {
+    SCOPED_TRACE("move " + std::to_string(i));
+    ASSERT_NEAR(got[i].x, want[i].x, 1e-9);
+    ASSERT_NEAR(got[i].y, want[i].y, 1e-9);
+    ASSERT_NEAR(got[i].z, want[i].z, 1e-9);
+    ASSERT_NEAR(got[i].e, want[i].e, 1e-6);
+    ASSERT_GT(got[i].line, prev_line);  // each once, in order
+    prev_line = got[i].line;
+  }
+  // The print stands on the bed and the engine took the profile's settings.
+  std::ifstream in(gcode);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  EXPECT_NE(text.find("; layer_height = 0.2"), std::string::npos);
+  EXPECT_NE(text.find("; bed_shape = 0x0,220x0,220x220,0x220"), std::string::npos) << "bed of generic-marlin2";
 }

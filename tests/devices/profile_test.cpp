@@ -204,3 +204,47 @@ TEST(PrinterProfiles, EveryMalformedProfileGivesFileAndLine) {
   }
   EXPECT_GE(checked, 15);
 }
+
+// ---- Printer profile + material → slicer settings ----
+#include "devices/profile/printer_slicer_settings.hpp"
+
+TEST(PrinterSlicerSettings, EveryShippedMaterialGivesValidSettings) {
+  const auto all = load_printer_profiles(src() / "firmware_profiles" / "printers");
+  ASSERT_GE(all.size(), 3u);
+  for (const PrinterProfile& p : all) {
+    ASSERT_FALSE(p.materials.empty()) << p.id;
+    for (const PrinterMaterial& m : p.materials) {
+      const SlicerSettings s = slicer_settings(p, m);
+      EXPECT_NO_THROW(validate(s)) << p.id << "/" << m.name;
+      EXPECT_DOUBLE_EQ(s.bed_x_mm, p.bed.width_mm);
+      EXPECT_DOUBLE_EQ(s.bed_y_mm, p.bed.depth_mm);
+      EXPECT_DOUBLE_EQ(s.max_height_mm, p.bed.height_mm);
+      EXPECT_DOUBLE_EQ(s.nozzle_diameter_mm, p.extruder.nozzle_mm);
+      EXPECT_DOUBLE_EQ(s.layer_height_mm, m.layer_height_mm);
+      EXPECT_DOUBLE_EQ(s.nozzle_temp_c, m.nozzle_c);
+      EXPECT_DOUBLE_EQ(s.first_layer_bed_temp_c, m.first_layer_bed_c);
+      EXPECT_EQ(s.start_gcode, p.start_gcode);
+      EXPECT_LE(s.perimeter_speed_mm_s, p.max_feed_mm_s);
+    }
+  }
+}
+
+TEST(PrinterSlicerSettings, RelativeExtrusionFollowsTheStartGcode) {
+  const auto dir = src() / "firmware_profiles" / "printers";
+  PrinterProfile p = find_printer_profile(dir, "prusa-mk3s");
+  p.start_gcode = "G90\nM83 ; relative E\nG28\n";
+  EXPECT_TRUE(slicer_settings(p, p.materials.front()).relative_e);
+  p.start_gcode = "G90\n; M83 only in a comment\nM82\n";
+  EXPECT_FALSE(slicer_settings(p, p.materials.front()).relative_e);
+}
+
+TEST(PrinterSlicerSettings, UnknownMaterialListsTheKnownOnes) {
+  const auto p = find_printer_profile(src() / "firmware_profiles" / "printers", "creality-ender3");
+  try {
+    printer_material(p, "unobtainium");
+    FAIL() << "no error";
+  } catch (const UserError& e) {
+    EXPECT_NE(std::string(e.what()).find("pla"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("unobtainium"), std::string::npos) << e.what();
+  }
+}
