@@ -43,7 +43,7 @@ struct MarlinSession::Impl {
   // Engine state.
   long send_n = 0, acked_n = -1, sent_max_n = -1;
   std::deque<Flight> inflight;
-  int max_b = -1;  // largest ADVANCED_OK B seen
+  std::size_t queued_est = 0;
   int swallow_ok = 0;
   bool recovering = false;
   long recover_n = 0;
@@ -108,6 +108,7 @@ struct MarlinSession::Impl {
 
   void ack_through(Run& run, long n) {
     while (!inflight.empty() && inflight.front().n <= n) inflight.pop_front();
+    queued_est = std::min(queued_est, inflight.size());
     for (long k = acked_n + 1; k <= n; ++k) {
       const long idx = k - run.first_n;
       if (idx >= 0 && static_cast<std::size_t>(idx) < run.count) {
@@ -119,26 +120,16 @@ struct MarlinSession::Impl {
     if (recovering && acked_n >= recover_n) recovering = false;
   }
 
-  // Command queue length (BUFSIZE): the largest B an ok reported plus the command that
-  // ok was for, else the profile's.
-  std::size_t queue_slots() const {
-    return max_b >= 0 ? static_cast<std::size_t>(max_b + 1) : static_cast<std::size_t>(profile.firmware.command_buffer);
-  }
-
   bool can_send(const Run& run) const {
     const long last = run.first_n + static_cast<long>(run.count) - 1;
     if (send_n > last) return false;
     if (run.control && (run.control->paused() || run.control->cancelled()) && send_n > sent_max_n) return false;
     if (inflight.empty()) return true;
     if (!opt.windowing || !info.advanced_ok || recovering || !nudge_cover.empty()) return false;
-    // Every command in the firmware's queue is a line in flight (its ok comes after it
-    // ran), oldest first. So at worst the oldest `command_buffer` lines sit in the queue
-    // and all the others in the RX ring (Marlin stops reading while the queue is full):
-    // those must fit it.
-    std::size_t beyond = 0;
-    for (std::size_t i = queue_slots(); i < inflight.size(); ++i) beyond += inflight[i].bytes;
+    std::size_t unqueued = 0;
+    for (std::size_t i = queued_est; i < inflight.size(); ++i) unqueued += inflight[i].bytes;
     const std::size_t len = mp::numbered_line(send_n, run.src(static_cast<std::size_t>(send_n - run.first_n))).size();
-    return beyond + len + 1 <= rx_bytes;  // the ring holds one byte less than its size
+    return unqueued + len + 1 <= rx_bytes;
   }
 
   void handle(Run& run, const std::vector<mp::Reply>& msgs) {
@@ -150,12 +141,15 @@ struct MarlinSession::Impl {
         case mp::ReplyKind::Ok: {
           last_progress = now;
           if (r.planner_free || r.buffer_free) info.advanced_ok = true;
-          if (r.buffer_free && *r.buffer_free < 64) max_b = std::max(max_b, *r.buffer_free);
           const bool with_temps = i + 1 < msgs.size() && msgs[i + 1].kind == mp::ReplyKind::Temperatures;
           if (r.line) {
             const long n = *r.line;
             if (n > acked_n && n < send_n && n <= sent_max_n) {
               ack_through(run, n);
+              if (r.buffer_free) {
+                const long q = static_cast<long>(profile.firmware.command_buffer) - *r.buffer_free - 1;
+                queued_est = static_cast<std::size_t>(std::clamp<long>(q, 0, static_cast<long>(inflight.size())));
+              }
             }
             break;
           }
@@ -182,6 +176,7 @@ struct MarlinSession::Impl {
           acked_n = n - 1;
           send_n = n;
           inflight.clear();
+          queued_est = 0;
           nudge_cover.clear();
           recovering = true;
           recover_n = n;
@@ -230,6 +225,7 @@ struct MarlinSession::Impl {
     acked_n = run.first_n - 1;
     sent_max_n = run.first_n - 1;
     inflight.clear();
+    queued_est = 0;
     recovering = false;
     nudge_cover.clear();
     last_progress = last_nudge = t0;
