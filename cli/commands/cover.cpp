@@ -26,7 +26,7 @@ struct CoverArgs {
   std::string material;
   double allowance_mm = 0;
   double sheet_width_mm = 500;
-  double nest_seconds = 0;
+  double nest_seconds = 5;
   double spacing_mm = 2;
   double glue_mm = 0;
   double voxel_mm = 0;
@@ -220,7 +220,7 @@ void register_cover(CLI::App& app, GlobalOptions& g) {
   sub->add_option("--material", args->material, "Material preset name or .xml file (default: the project's, felt)");
   sub->add_option("--allowance-mm", args->allowance_mm, "Seam allowance around each patch, mm")->capture_default_str();
   sub->add_option("--sheet-width-mm", args->sheet_width_mm, "Roll width, mm")->capture_default_str();
-  sub->add_option("--nest-seconds", args->nest_seconds, "Nesting time budget, s (0 = shelf layout; nesting real patches is experimental)")
+  sub->add_option("--nest-seconds", args->nest_seconds, "Nesting time budget on 2 threads, s (default 5; 0 = shelf layout, no nesting)")
       ->capture_default_str();
   sub->add_option("--spacing-mm", args->spacing_mm, "Gap between nested patches, mm")->capture_default_str();
   sub->add_option("--glue-mm", args->glue_mm, "Glue thickness added to the material's for the print offset, mm")

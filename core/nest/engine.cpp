@@ -625,7 +625,16 @@ public:
       const Shape& s = e_.shapes[q.shape];
       if (q.x + s.minx >= cut) q.x -= delta;
       cInt x0, x1, y0, y1;
-      e_.ifr(q.shape, target, x0, x1, y0, y1);
+      if (!e_.ifr(q.shape, target, x0, x1, y0, y1)) {
+        // Too long for the shorter strip in this orientation: take an allowed one that
+        // fits (strip_search never goes below the shortest orientation of any part).
+        for (std::uint32_t k : e_.item_shapes[items_[i]])
+          if (e_.ifr(k, target, x0, x1, y0, y1)) {
+            q.shape = k;
+            break;
+          }
+        if (x0 > x1 || y0 > y1) continue;  // none fits: left where it is, counted as outside by the check
+      }
       q.x = std::clamp(q.x, x0, x1);
       q.y = std::clamp(q.y, y0, y1);
     }
@@ -651,7 +660,7 @@ public:
       b.y = cay - (sb.miny + sb.maxy) / 2;
       for (Placed* q : {&a, &b}) {
         cInt x0, x1, y0, y1;
-        e_.ifr(q->shape, length, x0, x1, y0, y1);
+        if (!e_.ifr(q->shape, length, x0, x1, y0, y1)) continue;
         q->x = std::clamp(q->x, x0, x1);
         q->y = std::clamp(q->y, y0, y1);
       }
@@ -922,8 +931,7 @@ private:
       if (v < best_cost) { best_cost = v; best = {k, x, y}; }
     }
     // Coordinate descent around the best sample.
-    if (best_cost > 0) {
-      e_.ifr(best.shape, length, x0, x1, y0, y1);
+    if (best_cost > 0 && e_.ifr(best.shape, length, x0, x1, y0, y1)) {
       double step = size * 0.05;
       int evals = 0;
       static constexpr int kDir[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};

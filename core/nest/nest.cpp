@@ -2,6 +2,7 @@
 #include "core/nest/nest.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <exception>
 #include <sstream>
@@ -165,7 +166,13 @@ LayoutCheck check_layout(const Problem& problem, const Layout& layout, const Che
     }
     if (!inside) {
       ++r.outside;
-      fault(name + " (item " + it.id + "): not inside the sheet minus the margin");
+      double out = std::max({m - tol - static_cast<double>(x0), m - tol - static_cast<double>(y0),
+                             static_cast<double>(y1) - (W * s - m + tol)});
+      if (problem.container.sheet_length_mm)
+        out = std::max(out, static_cast<double>(x1) - (*problem.container.sheet_length_mm * s - m + tol));
+      char by[64];
+      std::snprintf(by, sizeof by, "%.6g", std::max(out, 0.0) / s);
+      fault(name + " (item " + it.id + "): not inside the sheet minus the margin (by " + by + " mm)");
     }
     Path q = offset_path(outline, grow);
     if (q.size() < 3) continue;

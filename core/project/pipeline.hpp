@@ -31,10 +31,8 @@ struct CoverOptions {
   double groove_depth_mm = 0.6;   ///< their depth, mm, ≥ 0; 0 = no grooves
   double allowance_mm = 0;        ///< seam allowance around each patch, mm, ≥ 0
   double sheet_width_mm = 500;    ///< roll width the patches are nested on, mm, > 0
-  /// Nesting time budget, s; 0 = shelf layout (the default for now: on real patch
-  /// outlines the nester's candidates still fail its own exact check and it falls back to
-  /// a valid but sparse row; see docs/nesting.md).
-  double nest_seconds = 0;
+  /// Nesting time budget, s (on 2 threads); 0 = shelf layout (patches in rows, no search).
+  double nest_seconds = 5;
   double spacing_mm = 2;          ///< gap between nested patches (kerf and handling), mm, ≥ 0
   double margin_mm = 5;           ///< gap to the roll edges, mm, ≥ 0
   bool mirror = false;            ///< allow mirrored patches (two-sided materials only)

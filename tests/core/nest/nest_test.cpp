@@ -310,3 +310,21 @@ TEST(Nest, ProgressAndCancellation) {
   bad.seconds = 0;
   EXPECT_THROW(nest(p, bad), UserError);
 }
+
+// A part longer than the shortest strip it allows in its other orientation: shrinking
+// the strip must turn it (an earlier version clamped it into an empty range, outside the
+// strip, and the search's layout failed the exact check).
+TEST(Nest, LongPartIsTurnedWhenTheStripShrinksBelowIt) {
+  Problem p;
+  p.name = "long";
+  p.container.width_mm = 50;
+  p.margin_mm = 1;
+  p.items.push_back({"long", rect(40, 8), 1, Rotations::list({0, 90, 180, 270}), false});
+  p.items.push_back({"sq", rect(6, 6), 8, Rotations::list({0, 90}), false});
+  // Start from a row (the long part lying along the strip) so the search has to shrink
+  // below 40 mm to improve.
+  const NestResult r = nest(p, quick(5, 60));
+  expect_sound(p, r);
+  for (const std::string& d : r.diagnostics) EXPECT_EQ(d.find("failed the exact check"), std::string::npos) << d;
+  EXPECT_LT(r.strip_length_mm, 40.0);  // only possible with the long part across the strip
+}
