@@ -1,6 +1,9 @@
 // coverit segment MESH|project.json --out DIR: charts (per-face ids), report.json and a
 // coloured PLY preview. Material presets give the developability tolerance; every field
-// can be overridden on the command line.
+// can be overridden on the command line. With --interactive, the charts are then edited
+// from stdin (one command a line: seeds, seams, smoothing, planes) and re-segmented at
+// once by a SegmentSession (warm start, core/segment/segment_session.hpp); each run
+// answers one JSON line on stdout. The outputs are written after every run.
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -14,6 +17,9 @@
 #include "core/project/project.hpp"
 #include "core/segment/chart_lscm.hpp"
 #include "core/segment/preview.hpp"
+#include "core/segment/segment_session.hpp"
+#include <fstream>
+#include <sstream>
 
 namespace coverit::cli {
 namespace {
@@ -33,6 +39,8 @@ struct SegmentArgs {
   std::optional<double> feature_angle_deg;
   bool evaluate = false;
   bool json = false;
+  bool interactive = false;
+  std::string commands;  // --commands FILE: read the edits from this file instead of stdin
   MeshInputOptions mesh;
 };
 
@@ -59,6 +67,12 @@ Vec3 parse_point(const std::string& s, const std::string& option) {
   }
   return p;
 }
+
+void write_segment_outputs(const SegmentArgs& a, const Project& project, const Material& material, const Mesh& mesh,
+                           const fs::path& mesh_path, double read_ms, const SegmentOptions& so, const SegmentResult& r,
+                           double seg_ms, std::chrono::steady_clock::time_point t_total, const GlobalOptions& g);
+void interactive_loop(const SegmentArgs& a, Project& project, const Material& material, const Mesh& mesh,
+                      const fs::path& mesh_path, SegmentSession& session, const SegmentOptions& so, const GlobalOptions& g);
 
 void run_segment(const SegmentArgs& a, const GlobalOptions& g) {
   const auto t_total = std::chrono::steady_clock::now();
@@ -95,10 +109,17 @@ void run_segment(const SegmentArgs& a, const GlobalOptions& g) {
   const auto t_seg = std::chrono::steady_clock::now();
   PrepareOptions po;
   po.ambient_occlusion = project.segment.visibility == VisibilityMode::AmbientOcclusion;
-  const SegmentContext ctx = prepare_segmentation(mesh, po);
+  SegmentSession session(mesh, po);
   const SegmentOptions so = segment_options_for(material, project.segment);
-  const SegmentResult r = segment(ctx, project.constraints, so);
+  const SegmentResult r = session.segment(project.constraints, so);
   const double seg_ms = ms_since(t_seg);
+  write_segment_outputs(a, project, material, mesh, mesh_path, loaded.read_ms, so, r, seg_ms, t_total, g);
+  if (a.interactive || !a.commands.empty()) interactive_loop(a, project, material, mesh, mesh_path, session, so, g);
+}
+
+void write_segment_outputs(const SegmentArgs& a, const Project& project, const Material& material, const Mesh& mesh,
+                           const fs::path& mesh_path, double read_ms, const SegmentOptions& so, const SegmentResult& r,
+                           double seg_ms, std::chrono::steady_clock::time_point t_total, const GlobalOptions& g) {
   for (const std::string& d : r.diagnostics)
     if (g.verbose) std::cerr << "segment: " << d << "\n";
 
@@ -155,13 +176,117 @@ void run_segment(const SegmentArgs& a, const GlobalOptions& g) {
   if (a.evaluate)
     report["segment"]["lscm"] = {{"l2_stretch", ev.l2}, {"linf_stretch", ev.linf}, {"flipped_triangles", ev.flipped},
                                  {"failed_charts", ev.failed}};
-  report["timings_ms"] = {{"load", loaded.read_ms}, {"segment", seg_ms}, {"total", ms_since(t_total)}};
+  report["timings_ms"] = {{"load", read_ms}, {"segment", seg_ms}, {"total", ms_since(t_total)}};
   write_file_atomically(out / "report.json", report.dump(2) + "\n");
+  if (a.interactive || !a.commands.empty()) return;  // the loop answers in JSON lines
   if (a.json) {
     std::cout << report.dump(2) << "\n";
   } else {
     std::cout << a.input << ": " << r.charts.size() << " charts (" << material.name << ", tolerance "
               << so.dev_tolerance << ") in " << static_cast<long>(seg_ms) << " ms -> " << a.out << "\n";
+  }
+}
+
+// One JSON line per run or error.
+void answer_run(const SegmentResult& r, double ms, std::size_t line) {
+  nlohmann::json j{{"line", line},
+                   {"charts", r.charts.size()},
+                   {"ms", ms},
+                   {"warm", r.stats.warm_start},
+                   {"user_seed_faces", r.user_seed_faces},
+                   {"hard_edges", r.stats.hard_edges / 2}};
+  std::cout << j.dump() << std::endl;
+}
+void answer_error(std::size_t line, const std::string& message) {
+  std::cout << nlohmann::json{{"line", line}, {"error", message}}.dump() << std::endl;
+}
+
+std::vector<Vec3> parse_points(std::istringstream& in, const std::string& what, std::size_t min_count) {
+  std::vector<Vec3> pts;
+  std::string tok;
+  while (in >> tok) pts.push_back(parse_point(tok, what));
+  if (pts.size() < min_count) throw UserError(what, 0, "needs at least " + std::to_string(min_count) + " points x,y,z");
+  return pts;
+}
+
+std::size_t parse_index(std::istringstream& in, std::size_t size, const std::string& what) {
+  long long i = -1;
+  if (!(in >> i) || i < 0 || static_cast<std::size_t>(i) >= size)
+    throw UserError(what, 0, "needs an index from 0 to " + std::to_string(size == 0 ? 0 : size - 1) + " (there are " +
+                                 std::to_string(size) + ")");
+  return static_cast<std::size_t>(i);
+}
+
+// Commands (mm; points as x,y,z):
+//   seed P | move-seed I P | remove-seed I | seam P P... | remove-seam I
+//   smooth P RADIUS | remove-smooth I | plane NX,NY,NZ | remove-plane I
+//   clear | run | quit
+// Every edit re-segments at once; a bad command answers {"line","error"} and changes nothing.
+void interactive_loop(const SegmentArgs& a, Project& project, const Material& material, const Mesh& mesh,
+                      const fs::path& mesh_path, SegmentSession& session, const SegmentOptions& so, const GlobalOptions& g) {
+  std::ifstream file;
+  if (!a.commands.empty()) {
+    file.open(a.commands);
+    if (!file) throw UserError(a.commands, 0, "cannot open the commands file");
+  }
+  std::istream& input = a.commands.empty() ? std::cin : file;
+  std::string text;
+  std::size_t line_no = 0;
+  while (std::getline(input, text)) {
+    ++line_no;
+    std::istringstream in(text);
+    std::string cmd;
+    if (!(in >> cmd) || cmd[0] == '#') continue;
+    if (cmd == "quit" || cmd == "exit") break;
+    SegmentConstraints c = project.constraints;
+    try {
+      if (cmd == "seed") {
+        const auto p = parse_points(in, "seed", 1);
+        if (p.size() != 1) throw UserError("seed", 0, "takes one point x,y,z");
+        c.seeds.push_back({p[0]});
+      } else if (cmd == "move-seed") {
+        const std::size_t i = parse_index(in, c.seeds.size(), "move-seed");
+        const auto p = parse_points(in, "move-seed", 1);
+        if (p.size() != 1) throw UserError("move-seed", 0, "takes an index and one point x,y,z");
+        c.seeds[i].point_mm = p[0];
+      } else if (cmd == "remove-seed") {
+        c.seeds.erase(c.seeds.begin() + static_cast<long>(parse_index(in, c.seeds.size(), "remove-seed")));
+      } else if (cmd == "seam") {
+        c.seams.push_back({parse_points(in, "seam", 2)});
+      } else if (cmd == "remove-seam") {
+        c.seams.erase(c.seams.begin() + static_cast<long>(parse_index(in, c.seams.size(), "remove-seam")));
+      } else if (cmd == "smooth") {
+        std::string pt;
+        double radius = 0;
+        if (!(in >> pt >> radius) || !(radius > 0) || !std::isfinite(radius))
+          throw UserError("smooth", 0, "takes a centre x,y,z and a radius > 0 in mm");
+        c.smoothing.push_back({parse_point(pt, "smooth"), radius});
+      } else if (cmd == "remove-smooth") {
+        c.smoothing.erase(c.smoothing.begin() + static_cast<long>(parse_index(in, c.smoothing.size(), "remove-smooth")));
+      } else if (cmd == "plane") {
+        const auto p = parse_points(in, "plane", 1);
+        const double n = std::sqrt(p[0].x * p[0].x + p[0].y * p[0].y + p[0].z * p[0].z);
+        if (p.size() != 1 || !(n > 1e-12)) throw UserError("plane", 0, "takes one non-zero normal nx,ny,nz");
+        c.planes.push_back({{p[0].x / n, p[0].y / n, p[0].z / n}});
+      } else if (cmd == "remove-plane") {
+        c.planes.erase(c.planes.begin() + static_cast<long>(parse_index(in, c.planes.size(), "remove-plane")));
+      } else if (cmd == "clear") {
+        c = {};
+      } else if (cmd != "run") {
+        throw UserError("command", 0, "'" + cmd + "' is not seed, move-seed, remove-seed, seam, remove-seam, smooth, "
+                                      "remove-smooth, plane, remove-plane, clear, run or quit");
+      }
+      const auto t0 = std::chrono::steady_clock::now();
+      SegmentOptions o = so;
+      if (!c.planes.empty() && o.visibility == VisibilityMode::Off) o.visibility = VisibilityMode::Planes;
+      const SegmentResult r = session.segment(c, o);
+      const double ms = ms_since(t0);
+      project.constraints = std::move(c);
+      answer_run(r, ms, line_no);
+      write_segment_outputs(a, project, material, mesh, mesh_path, 0, o, r, ms, t0, g);
+    } catch (const UserError& e) {
+      answer_error(line_no, e.what());
+    }
   }
 }
 
@@ -185,6 +310,10 @@ void register_segment(CLI::App& app, GlobalOptions& g) {
   sub->add_option("--feature-angle-deg", args->feature_angle_deg, "Edges sharper than this are seams (0 = off)");
   sub->add_flag("--evaluate", args->evaluate, "Flatten each chart with plain LSCM and report its stretch");
   sub->add_flag("--json", args->json, "Print the report");
+  sub->add_flag("--interactive", args->interactive,
+                "Then read edits from stdin (seed P, move-seed I P, remove-seed I, seam P P..., smooth P R, plane N, "
+                "clear, run, quit; P = x,y,z mm) and re-segment at once (warm start); one JSON line per run");
+  sub->add_option("--commands", args->commands, "As --interactive, reading the edits from this file")->type_name("FILE");
   args->mesh.add_to(*sub);
   sub->callback([args, &g] { run_segment(*args, g); });
 }

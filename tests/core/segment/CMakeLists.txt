@@ -1,4 +1,5 @@
 coverit_add_test(test_core_segment segment_test.cpp)
-coverit_add_test(test_core_segment_material_project material_project_test.cpp)
+coverit_add_test(test_core_segment_material_project material_project_test.cpp nlohmann_json::nlohmann_json)
+add_dependencies(test_core_segment_material_project coverit)
 coverit_add_test(test_core_segment_lscm_solver lscm_solver_test.cpp)
 coverit_add_test(test_core_segment_session segment_session_test.cpp)

@@ -1,5 +1,8 @@
 // Material presets and the project file: strict parsing, round trips.
 #include <gtest/gtest.h>
+#include <fstream>
+#include <sstream>
+#include <nlohmann/json.hpp>
 
 #include "core/common/error.hpp"
 #include "core/mesh/mesh_io.hpp"
@@ -141,6 +144,53 @@ TEST(SegmentCli, WritesChartsReportAndPreview) {
   const test::RunResult bad = test::run_bin("coverit", "segment " + test::mesh_path("bunny.obj").string() +
                                                            " --material unobtainium --out " + out.string());
   EXPECT_EQ(bad.exit_code, 1);
+}
+
+
+TEST(SegmentCli, InteractiveEditsReSegmentAtOnceAndAreSaved) {
+  const std::filesystem::path out = test::temp_dir();
+  const std::filesystem::path cmds = out / "edits.txt";
+  {
+    std::ofstream f(cmds);
+    f << "seed 0,50,0\n"
+         "bogus 1 2\n"
+         "# a comment\n"
+         "move-seed 0 1,50,0\n"
+         "seam -20,30,10 0,40,15 20,30,10\n"
+         "move-seed 3 1,1,1\n"
+         "plane 0,-2,0\n"
+         "quit\n"
+         "seed 5,5,5\n";  // after quit: never read
+  }
+  const test::RunResult r = test::run_bin("coverit", "segment " + test::mesh_path("bunny.obj").string() +
+                                                         " --size-mm 100 --material felt --out " + out.string() +
+                                                         " --commands " + cmds.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::vector<nlohmann::json> lines;
+  std::istringstream in(r.out);
+  for (std::string l; std::getline(in, l);) lines.push_back(nlohmann::json::parse(l));
+  ASSERT_EQ(lines.size(), 6u) << r.out;
+  EXPECT_EQ(lines[0]["line"], 1);
+  EXPECT_GT(lines[0]["charts"].get<int>(), 1);
+  EXPECT_TRUE(lines[0]["warm"].get<bool>());  // the session's second run
+  EXPECT_EQ(lines[1]["line"], 2);
+  EXPECT_NE(lines[1]["error"].get<std::string>().find("bogus"), std::string::npos);
+  EXPECT_EQ(lines[2]["line"], 4);
+  EXPECT_EQ(lines[2]["user_seed_faces"].size(), 1u);
+  EXPECT_GT(lines[3]["hard_edges"].get<int>(), 0);  // the seam
+  EXPECT_NE(lines[4]["error"].get<std::string>().find("index"), std::string::npos);
+  EXPECT_EQ(lines[5]["line"], 7);
+  // What the session ended with is in the saved project: one seed, one seam, one plane.
+  const Project p = load_project(out / "project.json");
+  ASSERT_EQ(p.constraints.seeds.size(), 1u);
+  EXPECT_DOUBLE_EQ(p.constraints.seeds[0].point_mm.x, 1);
+  EXPECT_EQ(p.constraints.seams.size(), 1u);
+  ASSERT_EQ(p.constraints.planes.size(), 1u);
+  EXPECT_NEAR(p.constraints.planes[0].normal.y, -1, 1e-12);
+  // The charts written are the last run's: the seeded face belongs to a chart, and the
+  // report counts as many charts as the last answer.
+  const nlohmann::json report = nlohmann::json::parse(read_file_bytes(out / "report.json"));
+  EXPECT_EQ(report["segment"]["charts"], lines[5]["charts"]);
 }
 
 }  // namespace
