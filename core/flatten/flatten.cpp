@@ -613,7 +613,7 @@ FlattenResult flatten(const Charts& charts, const FlattenOptions& o) {
       };
       double best_t = 0, best_l2 = f.dist.l2_stretch;
       const bool was_within = problem_of(f, final_lim).empty();
-      for (double t : {1.0, 0.75, 0.5, 0.25, 0.125}) {
+      auto try_blend = [&](double t) {
         for (std::size_t i = 0; i < f.raw.size(); ++i) f.raw[i] = seam_raw[i] * (1 - t) + f.lscm_raw[i] * t;
         f.scale = seam_scale;
         rescale_and_measure(f);
@@ -621,8 +621,20 @@ FlattenResult flatten(const Charts& charts, const FlattenOptions& o) {
             (!was_within || problem_of(f, final_lim).empty())) {
           best_t = t;
           best_l2 = f.dist.l2_stretch;
+          return true;
         }
-      }
+        return false;
+      };
+      double failed_above = 0;  // smallest blend tried that did not help (0: none)
+      for (double t : {1.0, 0.75, 0.5, 0.25, 0.125, 0.0625, 0.03125, 0.015625})
+        if (!try_blend(t) && best_t == 0) failed_above = t;
+      // The seams usually bound the blend: bisect between the best blend and the
+      // smallest one above it that failed.
+      if (best_t < 1 && failed_above > best_t)
+        for (int step = 0; step < 6; ++step) {
+          const double mid = 0.5 * (best_t + failed_above);
+          if (!try_blend(mid)) failed_above = mid;
+        }
       for (std::size_t i = 0; i < f.raw.size(); ++i) f.raw[i] = seam_raw[i] * (1 - best_t) + f.lscm_raw[i] * best_t;
       f.scale = seam_scale;
       if (best_t > 0) {
