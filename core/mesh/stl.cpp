@@ -164,9 +164,9 @@ std::string write_stl_binary(const Mesh& m, std::string_view header) {
   s.append(nb, 4);
   s.reserve(84 + 50 * std::size_t(n));
   for (std::size_t f = 0; f < m.faces.size(); ++f) {
-    // The normal of the corners as stored, in float arithmetic as readers that
-    // recompute it do (ADMesh, slicers), so that they find it consistent even for
-    // tiny triangles; the double normal where that one degenerates.
+    // The normal of the corners as stored (floats), computed as ADMesh recomputes it, so
+    // that it finds it consistent even for slivers; the double normal where that
+    // degenerates.
     float q[3][3];
     for (int i = 0; i < 3; ++i) {
       const Vec3& v = m.vertices[m.faces[f][i]];
@@ -174,7 +174,12 @@ std::string write_stl_binary(const Mesh& m, std::string_view header) {
     }
     const float e1[3] = {q[1][0] - q[0][0], q[1][1] - q[0][1], q[1][2] - q[0][2]};
     const float e2[3] = {q[2][0] - q[0][0], q[2][1] - q[0][1], q[2][2] - q[0][2]};
-    float c[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    // ADMesh's own rounding: each first product rounded to float, the second kept in
+    // double, the difference rounded to float (it decides slivers a float ulp thick).
+    auto cross = [](float a, float b, float c2, float d) {
+      return float(double(float(double(a) * double(b))) - double(c2) * double(d));
+    };
+    float c[3] = {cross(e1[1], e2[2], e1[2], e2[1]), cross(e1[2], e2[0], e1[0], e2[2]), cross(e1[0], e2[1], e1[1], e2[0])};
     const float len = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
     Vec3 nrm;
     if (len > 0 && std::isfinite(len)) {
