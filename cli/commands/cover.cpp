@@ -11,6 +11,7 @@
 #include "cli/commands/commands.hpp"
 #include "cli/project_input.hpp"
 #include "core/common/error.hpp"
+#include "core/print/stand_up.hpp"
 #include "core/export/drawing.hpp"
 #include "core/project/pipeline.hpp"
 #include "core/segment/preview.hpp"
@@ -24,6 +25,7 @@ struct CoverArgs {
   std::string input;
   std::string out;
   std::string material;
+  std::string up;  // --up AXIS
   double allowance_mm = 0;
   double sheet_width_mm = 500;
   double nest_seconds = 5;
@@ -147,6 +149,10 @@ void run_cover_command(const CoverArgs& a, const GlobalOptions& g) {
   const fs::path& mesh_path = in.mesh_path;
   const MeshInputOptions& mesh_opts = in.mesh;
   if (!a.material.empty()) project.material = a.material;
+  if (!a.up.empty()) {
+    if (!parse_up_direction(a.up)) throw UserError("--up", 0, "'" + a.up + "' is not +x, -x, +y, -y, +z or -z");
+    project.up = to_string(*parse_up_direction(a.up));
+  }
   const PdfOptions pdf = pdf_page(a.page);  // checks --page before the long stages
 
   const LoadResult loaded = load_for_cli(mesh_path.string(), mesh_opts, g);
@@ -183,8 +189,10 @@ void run_cover_command(const CoverArgs& a, const GlobalOptions& g) {
   write_file_atomically(out / "layout.dxf", write_dxf(r.layout.drawing));
   write_file_atomically(out / "layout.pdf", write_pdf(r.layout.drawing, pdf));
   if (const Mesh* print = r.print_mesh(); print && !print->faces.empty()) {
-    save_mesh(*print, out / "print.3mf");
-    save_mesh(*print, out / "print.stl");
+    // Standing on the bed: the project's up axis as +Z, lowest point at z = 0.
+    const Mesh standing = stand_up(*print, parse_up_direction(project.up.empty() ? "+z" : project.up).value());
+    save_mesh(standing, out / "print.3mf");
+    save_mesh(standing, out / "print.stl");
   }
   if (r.guide) {
     GuideFileOptions gfo;
@@ -218,6 +226,8 @@ void register_cover(CLI::App& app, GlobalOptions& g) {
   sub->add_option("INPUT", args->input, "Mesh file or project.json")->required();
   sub->add_option("--out", args->out, "Output folder")->required();
   sub->add_option("--material", args->material, "Material preset name or .xml file (default: the project's, felt)");
+  sub->add_option("--up", args->up, "The model's up axis (+x -x +y -y +z -z; default the project's, else +z): the print is written standing on it")
+      ->type_name("AXIS");
   sub->add_option("--allowance-mm", args->allowance_mm, "Seam allowance around each patch, mm")->capture_default_str();
   sub->add_option("--sheet-width-mm", args->sheet_width_mm, "Roll width, mm")->capture_default_str();
   sub->add_option("--nest-seconds", args->nest_seconds, "Nesting time budget on 2 threads, s (default 5; 0 = shelf layout, no nesting)")

@@ -11,6 +11,7 @@ target_sources(coverit_core PRIVATE
   simplify.cpp
   edge_collapse.cpp
   slicer.cpp
+  stand_up.cpp
   seams.cpp
   ray_cast.cpp
   groove.cpp

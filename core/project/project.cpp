@@ -1,4 +1,5 @@
 #include "core/project/project.hpp"
+#include "core/print/stand_up.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -92,6 +93,7 @@ std::string project_to_json(const Project& p) {
   json mesh{{"file", p.mesh_file}};
   if (p.size_mm) mesh["size_mm"] = *p.size_mm;
   if (!p.unit.empty()) mesh["unit"] = p.unit;
+  if (!p.up.empty()) mesh["up"] = p.up;
   j["mesh"] = mesh;
   j["material"] = p.material;
   json ov = json::object();
@@ -152,7 +154,7 @@ Project project_from_json(std::string_view text, const std::string& file) {
   Project p;
   if (j.contains("version") && r.integer(j["version"], "version") != 1) r.fail("version", "must be 1");
   if (!j.contains("mesh")) r.fail("mesh", "is missing");
-  const json& mesh = r.object(j["mesh"], "mesh", {"file", "size_mm", "unit"});
+  const json& mesh = r.object(j["mesh"], "mesh", {"file", "size_mm", "unit", "up"});
   if (!mesh.contains("file")) r.fail("mesh.file", "is missing");
   p.mesh_file = r.string(mesh["file"], "mesh.file");
   if (mesh.contains("size_mm")) {
@@ -162,6 +164,10 @@ Project project_from_json(std::string_view text, const std::string& file) {
   if (mesh.contains("unit")) {
     p.unit = r.string(mesh["unit"], "mesh.unit");
     if (!parse_length_unit(p.unit)) r.fail("mesh.unit", "'" + p.unit + "' is not mm, cm, m or inch");
+  }
+  if (mesh.contains("up")) {
+    p.up = r.string(mesh["up"], "mesh.up");
+    if (!parse_up_direction(p.up)) r.fail("mesh.up", "'" + p.up + "' is not +x, -x, +y, -y, +z or -z");
   }
   if (j.contains("material")) p.material = r.string(j["material"], "material");
   if (j.contains("material_overrides")) {

@@ -17,6 +17,9 @@ struct Project {
   std::string mesh_file;
   std::optional<double> size_mm;   ///< scale so that the largest extent is this, mm
   std::string unit;                ///< "" = the file's own, else mm|cm|m|inch
+  /// The model's up axis (+x, -x, +y, -y, +z, -z); the print is written standing on the
+  /// bed with this axis as +Z (core/print/stand_up.hpp). "" = +z.
+  std::string up;
   std::string material = "felt";   ///< preset name or .xml path
   MaterialOverrides material_overrides;
   SegmentConstraints constraints;

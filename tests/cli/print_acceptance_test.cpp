@@ -75,7 +75,7 @@ protected:
   static void SetUpTestSuite() {
     out_ = new std::filesystem::path(test::temp_dir() / "bunny");
     const auto r = test::run_bin("coverit", "cover " + q(test::mesh_path("bunny.obj")) +
-                                                " --size-mm 100 --material felt --no-guide --out " + q(*out_));
+                                                " --size-mm 100 --material felt --up y --no-guide --out " + q(*out_));
     exit_code_ = r.exit_code;
     err_ = new std::string(r.err);
   }
@@ -111,6 +111,29 @@ TEST_F(PrintAcceptance, ReportHasTheGroovesWithinTenPercent) {
   // The grooves removed material: the etched print encloses less than an unetched one.
   const Mesh print = load_mesh(*out_ / "print.3mf").mesh;
   EXPECT_EQ(print.num_faces(), p["faces"].get<std::size_t>());
+}
+
+TEST_F(PrintAcceptance, ThePrintStandsOnTheBedWithTheModelsUpAsZ) {
+  // --up y: the bunny's +Y (its height) is the print's +Z, lowest point at z = 0.
+  const Mesh print = load_mesh(*out_ / "print.3mf").mesh;
+  const Mesh model = load_mesh(test::mesh_path("bunny.obj"), [] {
+                       LoadOptions o;
+                       o.size_mm = 100;
+                       return o;
+                     }()).mesh;
+  const BoundingBox pb = bounding_box(print), mb = bounding_box(model);
+  EXPECT_NEAR(pb.min.z, 0, 1e-9);
+  // Inside the model by the felt's 1.5 mm (less where thin parts like the ears' tips
+  // have no print), and with the axes exchanged: the bunny is 97 mm tall (Y) and 76 mm
+  // deep (Z).
+  ASSERT_GT(mb.size().y, mb.size().z + 15);
+  EXPECT_LE(pb.size().z, mb.size().y - 3 + 1e-6);
+  EXPECT_GT(pb.size().z, mb.size().y - 8);
+  EXPECT_LE(pb.size().y, mb.size().z - 3 + 1e-6);
+  EXPECT_GT(pb.size().y, mb.size().z - 8);
+  EXPECT_LE(pb.size().x, mb.size().x - 3 + 1e-6);
+  const auto j = read_json(*out_ / "project.json");
+  EXPECT_EQ(j["mesh"]["up"], "+y");
 }
 
 TEST_F(PrintAcceptance, PrusaSlicerReadsThe3mfAsManifold) {
@@ -239,7 +262,7 @@ TEST_F(PrintAcceptance, SlicedAndPrintedOnTheSimulatorMoveForMove) {
   so.speed_factor = 2000;  // motion and heating; the serial line is not paced
   auto server = simulators::MarlinSimServer::on_pty(profile, so);
   const auto model = *out_ / "print.3mf";
-  const auto r = test::run_bin("coverit", "print " + q(model) + " --y-up --printer generic-marlin2@" + server->path() + " --json");
+  const auto r = test::run_bin("coverit", "print " + q(model) + " --printer generic-marlin2@" + server->path() + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
   EXPECT_NE(r.out.find("\"state\": \"done\""), std::string::npos) << r.out;
   const auto gcode = *out_ / "print.gcode";

@@ -76,6 +76,7 @@ TEST(Project, SaveLoadKeepsSeedsSeamsAndEverything) {
   Project p;
   p.mesh_file = "bunny.obj";
   p.size_mm = 100;
+  p.up = "+y";
   p.material = "leather";
   p.material_overrides.dev_tolerance = 0.003;
   p.constraints.seeds = {{{1, 2, 3}}, {{-4.5, 0.125, 7}}};
@@ -89,6 +90,7 @@ TEST(Project, SaveLoadKeepsSeedsSeamsAndEverything) {
   const Project q = load_project(file);
   EXPECT_EQ(q.mesh_file, p.mesh_file);
   EXPECT_EQ(q.size_mm, p.size_mm);
+  EXPECT_EQ(q.up, "+y");
   EXPECT_EQ(q.material, "leather");
   EXPECT_EQ(q.material_overrides.dev_tolerance, 0.003);
   ASSERT_EQ(q.constraints.seeds.size(), 2u);
@@ -123,6 +125,7 @@ TEST(Project, BadFilesNameFileAndField) {
   expect_error(R"({"mesh":{"file":"a.obj"},"segment":{"options":{"refit_growth_factor":0.5}}})",
                "refit_growth_factor");
   expect_error("{\n\"mesh\": [\n", "malformed");
+  expect_error(R"({"mesh":{"file":"a.obj","up":"sideways"}})", "mesh.up");
 }
 
 TEST(SegmentCli, WritesChartsReportAndPreview) {
