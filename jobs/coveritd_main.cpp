@@ -1,16 +1,118 @@
-// coveritd: the Cover-it job controller daemon. Until the daemon issue lands it only
-// answers --help and --version, and says so when started.
+// coveritd: the Cover-it job controller daemon (docs/daemon.md): a durable job queue in
+// SQLite, one worker per configured device, a prepare pool, recovery after a crash, and
+// an HTTP/JSON API on 127.0.0.1.
 #include <CLI/CLI.hpp>
 
-#include <iostream>
+#include <signal.h>
 
+#include <iostream>
+#include <thread>
+
+#include "core/common/error.hpp"
+#include "jobs/api_server.hpp"
+#include "jobs/config.hpp"
+#include "jobs/controller.hpp"
 #include "jobs/jobs_library.hpp"
+#include "jobs/spool.hpp"
+#include "jobs/store.hpp"
+
+namespace {
+
+struct Args {
+  std::string config;
+  std::optional<int> port;
+  std::string data_dir;
+  std::string bind;
+  bool dry_run = false;
+  std::optional<double> sim_speed;
+};
+
+int run_daemon(const Args& a) {
+  using namespace coverit::jobs;
+  DaemonConfig c = load_config(a.config);
+  if (a.port) {
+    if (*a.port < 0 || *a.port > 65535) throw coverit::UserError("--port: an integer 0..65535");
+    c.port = *a.port;
+  }
+  if (!a.data_dir.empty()) c.data_dir = a.data_dir;
+  if (c.data_dir.empty()) c.data_dir = default_data_dir();
+  if (!a.bind.empty()) c.bind = a.bind;
+  if (a.dry_run) c.dry_run = true;
+  if (a.sim_speed) {
+    if (!(*a.sim_speed > 0)) throw coverit::UserError("--sim-speed: a number > 0");
+    c.sim_speed = *a.sim_speed;
+  }
+  const std::string token = load_or_make_token(c.data_dir);
+  Store store(c.data_dir / "jobs.db");
+  Spool spool(c.data_dir / "spool");
+  ControllerOptions co;
+  co.work_root = c.data_dir / "jobs";
+  co.dry_run = c.dry_run;
+  co.sim_speed = c.sim_speed;
+  co.prepare_threads = c.prepare_threads;
+  co.cutter_profiles = c.cutter_profiles;
+  co.printer_profiles = c.printer_profiles;
+  Controller controller(store, spool, c.devices, co);
+  ApiOptions ao;
+  ao.bind = c.bind;
+  ao.port = c.port;
+  ao.max_body_bytes = static_cast<std::size_t>(c.max_body_mb * 1024 * 1024);
+  ao.token = token;
+  ApiServer server(controller, store, spool, ao);
+  const int port = server.bind();
+  write_file_durably(c.data_dir / "port", std::to_string(port) + "\n");
+  controller.start();
+
+  // SIGINT/SIGTERM: stop serving, interrupt the running jobs (resumable), exit 0.
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  std::thread waiter([&] {
+    int sig = 0;
+    sigwait(&set, &sig);
+    server.stop();
+  });
+  std::cerr << "coveritd: listening on http://" << c.bind << ":" << port << "/api/v1/ with " << c.devices.size() << " devices"
+            << (c.dry_run ? " (dry run: simulators)" : "") << ", data in " << c.data_dir.string() << "\n";
+  server.serve();
+  controller.stop();
+  if (waiter.joinable()) {
+    ::kill(::getpid(), SIGTERM);  // wakes sigwait when serve() ended for another reason
+    waiter.join();
+  }
+  std::cerr << "coveritd: stopped\n";
+  return 0;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
+  // Block the stop signals in every thread; one thread waits for them (no global state).
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  ::signal(SIGPIPE, SIG_IGN);
+
   CLI::App app{"coveritd: the Cover-it job controller (durable queue, device workers, HTTP API).", "coveritd"};
-  app.set_version_flag("--version", std::string("coveritd ") + COVERIT_VERSION);
+  app.set_version_flag("--version", std::string("coveritd ") + COVERIT_VERSION + " (" + coverit::jobs::library_description() + ")");
+  Args a;
+  app.add_option("--config", a.config, "Configuration file (JSON: devices, port, data_dir, dry_run; docs/daemon.md)")->required();
+  app.add_option("--port", a.port, "HTTP port on the bind address (0: any free port, written to DATA_DIR/port)");
+  app.add_option("--data-dir", a.data_dir, "Folder of the job database, spool and token (default ~/.local/share/coveritd)");
+  app.add_option("--bind", a.bind, "Listen address (default 127.0.0.1)");
+  app.add_flag("--dry-run", a.dry_run, "Replace every device by its simulator");
+  app.add_option("--sim-speed", a.sim_speed, "Simulators run this many times faster than the real machine");
   CLI11_PARSE(app, argc, argv);
-  std::cerr << "coveritd: the daemon is not built yet (" << coverit::jobs::library_description()
-            << "); see the README's roadmap\n";
-  return 2;
+  try {
+    return run_daemon(a);
+  } catch (const coverit::UserError& e) {
+    std::cerr << "coveritd: error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "coveritd: error: " << e.what() << "\n";
+    return 3;
+  }
 }

@@ -20,7 +20,10 @@ APT_PACKAGES=(
   poppler-utils
   prusa-slicer admesh
   librsvg2-bin inkscape chromium
+  libsqlite3-dev libcpp-httplib-dev libssl-dev
 )
+# libsqlite3-dev: coveritd's job store; libcpp-httplib-dev (0.11, links -lcpp-httplib):
+# its HTTP API and the `coverit send|jobs|watch` client; libssl-dev: SHA-256 of the spool.
 # prusa-slicer: the slicing engine (core/print/slicer.hpp), run headless as a
 # subprocess; ~40 packages, ~100 MB download, about a minute with --no-install-recommends.
 # Node.js and npm fetch the npm test meshes (and later build the web UI); take Debian's
