@@ -1,2 +1,3 @@
 # Tests of jobs/ (the coveritd job controller): model, store, spool, controller, API.
 coverit_add_test(test_jobs_store store_test.cpp coverit_jobs)
+coverit_add_test(test_jobs_controller controller_test.cpp coverit_jobs)
