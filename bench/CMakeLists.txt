@@ -18,3 +18,6 @@ coverit_add_bench(bench_flatten flatten.cpp ${PROJECT_SOURCE_DIR}/tests/support/
 coverit_add_bench(bench_nest nest.cpp LIBS coverit_core)
 coverit_add_bench(bench_plan plan.cpp LIBS coverit_devices)
 coverit_add_bench(bench_print_stream print_stream.cpp LIBS coverit_simulators)
+coverit_add_bench(bench_jobs jobs.cpp LIBS coverit_jobs)
+target_compile_definitions(bench_jobs PRIVATE COVERIT_BENCH_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+add_dependencies(bench_jobs coveritd)

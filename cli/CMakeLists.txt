@@ -18,8 +18,9 @@ add_executable(coverit
   commands/nest.cpp
   commands/slice.cpp
   commands/print.cpp
+  commands/daemon_client.cpp
   print_stream.cpp
 )
 target_link_libraries(coverit PRIVATE coverit_core CLI11::CLI11 nlohmann_json::nlohmann_json)
 coverit_configure_target(coverit)
-target_link_libraries(coverit PRIVATE coverit_devices coverit_simulators)
+target_link_libraries(coverit PRIVATE coverit_devices coverit_simulators coverit_jobs)

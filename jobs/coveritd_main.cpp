@@ -105,7 +105,12 @@ int main(int argc, char** argv) {
   app.add_option("--bind", a.bind, "Listen address (default 127.0.0.1)");
   app.add_flag("--dry-run", a.dry_run, "Replace every device by its simulator");
   app.add_option("--sim-speed", a.sim_speed, "Simulators run this many times faster than the real machine");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);  // prints help, version or the usage error
+    return rc == 0 ? 0 : 2;      // usage errors exit 2, as every Cover-it command
+  }
   try {
     return run_daemon(a);
   } catch (const coverit::UserError& e) {

@@ -21,6 +21,8 @@ void register_guide(CLI::App& app, GlobalOptions& g);
 void register_nest(CLI::App& app, GlobalOptions& g);
 void register_slice(CLI::App& app, GlobalOptions& g);
 void register_print(CLI::App& app, GlobalOptions& g);
+/// send, jobs, watch, cancel, pause, resume, restart: clients of coveritd.
+void register_daemon_client(CLI::App& app, GlobalOptions& g);
 
 /// Adds every subcommand, in the order --help lists them.
 inline void register_commands(CLI::App& app, GlobalOptions& g) {
@@ -39,6 +41,7 @@ inline void register_commands(CLI::App& app, GlobalOptions& g) {
   register_nest(app, g);
   register_slice(app, g);
   register_print(app, g);
+  register_daemon_client(app, g);
 }
 
 }  // namespace coverit::cli

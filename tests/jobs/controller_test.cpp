@@ -229,3 +229,47 @@ TEST(Controller, StopMidCutInterruptsAndResumeCutsOnlyTheRest) {
   ASSERT_EQ(cuts.size(), 2u);
   EXPECT_EQ(cuts[1], total - acked);
 }
+
+TEST(Controller, PauseResumeAndCancelReachTheRunningDriver) {
+  const auto dir = test::temp_dir();
+  Store store(dir / "jobs.db");
+  Spool spool(dir / "spool");
+  ControllerOptions o;
+  o.work_root = dir / "jobs";
+  o.sim_speed = 1;  // real time: both jobs are still cutting when paused and cancelled
+  Controller c(store, spool, four_devices(), o);
+  c.start();
+  const auto a = c.submit(cut_job(spool, "cut-a", 24)).job.id;
+  const auto b = c.submit(cut_job(spool, "cut-b", 24)).job.id;
+  const auto guard = std::chrono::steady_clock::now() + 300s;
+  auto wait_acked = [&](std::int64_t id, std::size_t n) {
+    while (store.get(id)->progress.paths_acked < n && !is_final(store.get(id)->state) && std::chrono::steady_clock::now() < guard)
+      std::this_thread::sleep_for(20ms);
+  };
+  // GP-GL (cut-a) confirms paths only at the end; HP-GL (cut-b) after each path.
+  while (store.get(a)->state == JobState::Queued && std::chrono::steady_clock::now() < guard) std::this_thread::sleep_for(20ms);
+  wait_acked(b, 1);
+  // Pause a, cancel b.
+  const OpResult p = c.pause(a);
+  ASSERT_TRUE(p.ok()) << p.message;
+  EXPECT_EQ(store.get(a)->state, JobState::Paused);
+  EXPECT_EQ(c.pause(a).http, 409);
+  const auto st = c.device_status();
+  EXPECT_EQ(std::find_if(st.begin(), st.end(), [](const DeviceStatus& s) { return s.config.name == "cut-a"; })->status, "paused");
+  EXPECT_EQ(c.cancel(b).http, 202);
+  while (!is_final(store.get(b)->state) && std::chrono::steady_clock::now() < guard) std::this_thread::sleep_for(20ms);
+  const Job jb = *store.get(b);
+  EXPECT_EQ(jb.state, JobState::Cancelled) << jb.error;
+  EXPECT_LT(jb.progress.paths_acked, jb.progress.paths_total);
+  ASSERT_TRUE(c.resume(a).ok());
+  EXPECT_EQ(store.get(a)->state, JobState::Running);
+  while (!is_final(store.get(a)->state) && std::chrono::steady_clock::now() < guard) std::this_thread::sleep_for(20ms);
+  c.stop();
+  EXPECT_EQ(store.get(a)->state, JobState::Done) << store.get(a)->error;
+  // A cancelled job restarts from the start; a done one does not.
+  EXPECT_EQ(c.restart(a).http, 409);
+  const OpResult r = c.restart(b);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r.job.state, JobState::Queued);
+  EXPECT_EQ(r.job.progress.paths_acked, 0u);
+}
