@@ -6,6 +6,7 @@
 
 #include <thread>
 
+#include "core/mesh/mesh_io.hpp"
 #include "jobs/controller.hpp"
 #include "tests/jobs/fixtures.hpp"
 #include "tests/support/test_support.hpp"
@@ -272,4 +273,39 @@ TEST(Controller, PauseResumeAndCancelReachTheRunningDriver) {
   ASSERT_TRUE(r.ok());
   EXPECT_EQ(r.job.state, JobState::Queued);
   EXPECT_EQ(r.job.progress.paths_acked, 0u);
+}
+
+TEST(Controller, PrepareThenCutItsLayout) {
+  const auto dir = test::temp_dir();
+  Store store(dir / "jobs.db");
+  Spool spool(dir / "spool");
+  ControllerOptions o;
+  o.work_root = dir / "jobs";
+  o.sim_speed = 200;
+  Controller c(store, spool, four_devices(), o);
+  c.start();
+  Job prep;
+  prep.kind = JobKind::Prepare;
+  prep.input = spool.put("cube.stl", write_stl_binary(test::unit_cube()));
+  prep.options = {{"size_mm", 40}, {"material", "felt"}};
+  const OpResult p = c.submit(prep);
+  ASSERT_TRUE(p.ok()) << p.message;
+  Job cut;
+  cut.kind = JobKind::Cut;
+  cut.device = "cut-b";
+  cut.depends_on = p.job.id;
+  const OpResult k = c.submit(cut);
+  ASSERT_TRUE(k.ok()) << k.message;
+  ASSERT_TRUE(wait_all_final(store, 600s));
+  c.stop();
+  const Job jp = *store.get(p.job.id), jk = *store.get(k.job.id);
+  ASSERT_EQ(jp.state, JobState::Done) << jp.error;
+  ASSERT_EQ(jk.state, JobState::Done) << jk.error;
+  std::string layout_hash;
+  for (const Artifact& a : jp.artifacts)
+    if (a.name == "layout.svg") layout_hash = a.hash;
+  ASSERT_FALSE(layout_hash.empty());
+  EXPECT_EQ(jk.input.hash, layout_hash);
+  EXPECT_GT(jk.progress.paths_total, 0u);
+  EXPECT_GT(recorded_cuts(spool, jk), 0u);
 }
