@@ -136,7 +136,15 @@ void Controller::worker(std::string device) {
       }
     }
     lock.unlock();
-    run(std::move(j));
+    const std::int64_t id = j.id;
+    try {
+      run(std::move(j));
+    } catch (const std::exception&) {
+      // The store failed mid-run: the job stays active there and becomes interrupted on
+      // the next start; this worker carries on.
+      std::lock_guard relock(mu_);
+      active_.erase(id);
+    }
     lock.lock();
     if (!device.empty()) {
       --active_count_[device];

@@ -4,6 +4,7 @@
 // paths not yet confirmed.
 #include <gtest/gtest.h>
 
+#include <iostream>
 #include <thread>
 
 #include "core/mesh/mesh_io.hpp"
@@ -257,8 +258,11 @@ TEST(Controller, PauseResumeAndCancelReachTheRunningDriver) {
   EXPECT_EQ(c.pause(a).http, 409);
   const auto st = c.device_status();
   EXPECT_EQ(std::find_if(st.begin(), st.end(), [](const DeviceStatus& s) { return s.config.name == "cut-a"; })->status, "paused");
+  const auto t_cancel = std::chrono::steady_clock::now();
   EXPECT_EQ(c.cancel(b).http, 202);
-  while (!is_final(store.get(b)->state) && std::chrono::steady_clock::now() < guard) std::this_thread::sleep_for(20ms);
+  while (!is_final(store.get(b)->state) && std::chrono::steady_clock::now() < guard) std::this_thread::sleep_for(5ms);
+  std::cout << "cancel to cancelled: "
+            << std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - t_cancel).count() << " ms\n";
   const Job jb = *store.get(b);
   EXPECT_EQ(jb.state, JobState::Cancelled) << jb.error;
   EXPECT_LT(jb.progress.paths_acked, jb.progress.paths_total);
