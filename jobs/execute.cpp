@@ -289,6 +289,11 @@ ExecResult run_prepare_job(const Job& job, const ExecContext& ctx) {
     }
     CoverOptions co;
     co.make_guide = false;
+    if (job.options.contains("sheet_width_mm")) {
+      const auto& w = job.options["sheet_width_mm"];
+      if (!w.is_number() || !(w.get<double>() > 0)) throw UserError(job.input.name + ": option 'sheet_width_mm' must be a number of mm > 0");
+      co.sheet_width_mm = w.get<double>();
+    }
     co.progress = [&](std::string_view stage, double f) {
       prog.stage = std::string(stage);
       prog.fraction = f;

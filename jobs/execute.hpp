@@ -80,7 +80,8 @@ ExecResult run_cut_job(const Job& job, const ExecContext& ctx);
 /// Dry run: the executed moves are the artifact "moves.json".
 ExecResult run_print_job(const Job& job, const ExecContext& ctx);
 /// Prepare: the input is a mesh (STL, OBJ, OFF, PLY, 3MF); options.material (default
-/// "felt"), options.size_mm. Runs the pipeline without guides; artifacts "layout.svg"
+/// "felt"), options.size_mm, options.sheet_width_mm (the roll, mm; default 500: give the
+/// cutter's width when a cut follows). Runs the pipeline without guides; artifacts "layout.svg"
 /// and, for a closed mesh, "print.stl".
 ExecResult run_prepare_job(const Job& job, const ExecContext& ctx);
 

@@ -99,6 +99,7 @@ struct SendArgs {
   std::optional<std::size_t> sheet;
   std::string material;
   std::optional<double> size_mm;
+  std::optional<double> sheet_width_mm;
   bool json = false;
 };
 
@@ -149,6 +150,7 @@ int run_send(const SendArgs& a) {
       nlohmann::json po = nlohmann::json::object();
       if (!a.material.empty()) po["material"] = a.material;
       if (a.size_mm) po["size_mm"] = *a.size_mm;
+      if (a.sheet_width_mm) po["sheet_width_mm"] = *a.sheet_width_mm;
       const auto prep = submit(o, {{"kind", "prepare"}, {"priority", a.priority}, {"options", po}, {"file", file_field(in)}});
       ids.push_back(prep);
       if (!a.device.empty()) ids.push_back(submit(o, {{"kind", "cut"}, {"device", a.device}, {"priority", a.priority}, {"depends_on", prep}}));
@@ -248,6 +250,7 @@ void register_daemon_client(CLI::App& app, GlobalOptions&) {
     sub->add_option("--sheet", a->sheet, "Layout .json: the sheet to cut (0-based)");
     sub->add_option("--material", a->material, "Mesh: the material preset (default felt)");
     sub->add_option("--size-mm", a->size_mm, "Mesh: scale so the largest extent is this many mm");
+    sub->add_option("--sheet-width-mm", a->sheet_width_mm, "Mesh: width of the roll the patches are laid out on, mm (default 500; use the cutter's)");
     sub->add_flag("--json", a->json, "Print {\"jobs\": [ids]}");
     a->daemon.add_to(*sub);
     sub->callback([a] {
