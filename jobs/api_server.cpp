@@ -128,11 +128,30 @@ int ApiServer::bind() {
   return port_;
 }
 
-void ApiServer::serve() { http_->listen_after_bind(); }
+void ApiServer::serve() {
+  {
+    std::lock_guard lock(serve_mu_);
+    if (stopping_) return;
+    serving_ = true;
+  }
+  http_->listen_after_bind();
+  std::lock_guard lock(serve_mu_);
+  serving_ = false;
+}
 
 void ApiServer::stop() {
-  stopping_ = true;
-  if (http_) http_->stop();
+  bool serving = false;
+  {
+    std::lock_guard lock(serve_mu_);
+    stopping_ = true;
+    serving = serving_;
+  }
+  if (!http_ || !serving) return;
+  // httplib's stop() does nothing until the accept loop runs: wait for it (5 s at most,
+  // in case listening failed), then stop it.
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (!http_->is_running() && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  http_->stop();
 }
 
 void ApiServer::routes() {

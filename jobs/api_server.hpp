@@ -6,6 +6,7 @@
 #include <chrono>
 #include <filesystem>
 #include <memory>
+#include <mutex>
 #include <string>
 
 #include "jobs/controller.hpp"
@@ -55,7 +56,9 @@ private:
   const Spool& spool_;
   ApiOptions options_;
   std::unique_ptr<httplib::Server> http_;
+  std::mutex serve_mu_;  // orders serve() against stop()
   std::atomic<bool> stopping_{false};
+  bool serving_ = false;
   int port_ = 0;
 };
 

@@ -86,7 +86,7 @@ bool Controller::take_next(const std::string& device, Job& out) {
       }
       if (dep->state != JobState::Done) continue;  // wait for it
       if (j.input.hash.empty()) {  // take the dependency's output as input
-        const std::string want = j.kind == JobKind::Cut ? "layout.svg" : "print.gcode";
+        const std::string want = j.kind == JobKind::Cut ? "layout.svg" : "print.stl";
         for (const auto& a : dep->artifacts)
           if (a.name == want) j.input = a;
         if (j.input.hash.empty()) {

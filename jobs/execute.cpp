@@ -9,12 +9,14 @@
 #include "core/common/error.hpp"
 #include "core/export/drawing.hpp"
 #include "core/mesh/mesh_io.hpp"
+#include "core/print/slicer.hpp"
 #include "core/project/pipeline.hpp"
 #include "devices/driver/gcode_program.hpp"
 #include "devices/driver/print_journal.hpp"
 #include "devices/plan/layout_input.hpp"
 #include "devices/plan/plan.hpp"
 #include "devices/plan/svg_input.hpp"
+#include "devices/profile/printer_slicer_settings.hpp"
 #include "simulators/marlin_sim.hpp"
 #include "simulators/sim_server.hpp"
 
@@ -176,15 +178,42 @@ ExecResult run_print_job(const Job& job, const ExecContext& ctx) {
   Progress prog = job.progress;
   prog.stage = "print";
   try {
-    if (!ends_with(job.input.name, ".gcode") && !ends_with(job.input.name, ".gco") && !ends_with(job.input.name, ".g"))
-      throw UserError(job.input.name + ": a print job takes G-code (.gcode); slice 3MF/STL with `coverit slice` first");
+    const bool model = ends_with(job.input.name, ".stl") || ends_with(job.input.name, ".3mf");
+    if (!model && !ends_with(job.input.name, ".gcode") && !ends_with(job.input.name, ".gco") && !ends_with(job.input.name, ".g"))
+      throw UserError(job.input.name + ": a print job takes G-code (.gcode) or a model to slice (.stl, .3mf)");
     const auto dir = ctx.printer_profiles.empty() ? default_printer_profile_dir() : ctx.printer_profiles;
     const PrinterProfile profile = find_printer_profile(dir, ctx.device.profile);
     fs::create_directories(ctx.work_dir);
     const fs::path gcode = ctx.work_dir / "input.gcode";
     const fs::path journal = ctx.work_dir / "print.journal.json";
     // The journal names this file and its hash: write it once per job (same bytes each run).
-    if (!fs::exists(gcode)) write_file_durably(gcode, input_bytes(job, ctx));
+    if (!fs::exists(gcode)) {
+      if (model) {  // slice with the profile's settings for options.material (default pla)
+        prog.stage = "slice";
+        if (ctx.on_progress) ctx.on_progress(prog);
+        std::string material = "pla";
+        if (job.options.contains("material")) {
+          if (!job.options["material"].is_string()) throw UserError(job.input.name + ": option 'material' must be a printer material name");
+          material = job.options["material"].get<std::string>();
+        }
+        const fs::path model_file = ctx.work_dir / ("model" + fs::path(job.input.name).extension().string());
+        write_file_durably(model_file, input_bytes(job, ctx));
+        SliceOptions so;
+        so.output = ctx.work_dir / "sliced.gcode";
+        if (job.options.contains("up")) {
+          const auto& up = job.options["up"];
+          if (!up.is_string() || (up != "y" && up != "z")) throw UserError(job.input.name + ": option 'up' must be \"y\" or \"z\"");
+          so.up = up == "y" ? UpAxis::Y : UpAxis::Z;
+        }
+        so.progress = [&](std::string_view, double) { return !ctx.control->cancelled() && !ctx.control->shutting_down(); };
+        const SliceResult sr = slice(model_file, slicer_settings(profile, printer_material(profile, material)), so);
+        const std::string bytes = read_file_bytes(sr.gcode);
+        write_file_durably(gcode, bytes);
+        prog.stage = "print";
+      } else {
+        write_file_durably(gcode, input_bytes(job, ctx));
+      }
+    }
     const GcodeProgram program = load_gcode(gcode);
     if (program.lines.empty()) throw UserError(job.input.name + ": no G-code commands");
     std::size_t from_line = 0;

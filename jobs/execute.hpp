@@ -75,7 +75,9 @@ struct ExecResult {
 /// job.resume, the first progress.paths_acked polylines (in plan order) are skipped.
 /// Dry run: the simulator's recording of this run is the artifact "recording.json".
 ExecResult run_cut_job(const Job& job, const ExecContext& ctx);
-/// Print: the input is a .gcode file, streamed with the Marlin driver and journalled in
+/// Print: the input is a .gcode file, or a model (.stl, .3mf) sliced first with PrusaSlicer
+/// and the profile's settings for options.material (default "pla"; options.up "y" for a
+/// Y-up model), streamed with the Marlin driver and journalled in
 /// work_dir/print.journal.json; with job.resume it continues from the journal's layer.
 /// Dry run: the executed moves are the artifact "moves.json".
 ExecResult run_print_job(const Job& job, const ExecContext& ctx);

@@ -100,6 +100,8 @@ struct SendArgs {
   std::string material;
   std::optional<double> size_mm;
   std::optional<double> sheet_width_mm;
+  std::string print_material;
+  bool y_up = false;
   bool json = false;
 };
 
@@ -154,6 +156,12 @@ int run_send(const SendArgs& a) {
       const auto prep = submit(o, {{"kind", "prepare"}, {"priority", a.priority}, {"options", po}, {"file", file_field(in)}});
       ids.push_back(prep);
       if (!a.device.empty()) ids.push_back(submit(o, {{"kind", "cut"}, {"device", a.device}, {"priority", a.priority}, {"depends_on", prep}}));
+      // The etched print: sliced on the daemon with the printer profile's settings.
+      if (!a.printer.empty()) {
+        nlohmann::json pp = {{"up", a.y_up ? "y" : "z"}};
+        if (!a.print_material.empty()) pp["material"] = a.print_material;
+        ids.push_back(submit(o, {{"kind", "print"}, {"device", a.printer}, {"priority", a.priority}, {"depends_on", prep}, {"options", pp}}));
+      }
     } else {
       const bool gcode = ends_with(name, ".gcode");
       const std::string device = gcode && !a.printer.empty() ? a.printer : a.device;
@@ -243,7 +251,7 @@ void register_daemon_client(CLI::App& app, GlobalOptions&) {
   {
     auto a = std::make_shared<SendArgs>();
     CLI::App* sub = app.add_subcommand("send", "Queue a job on coveritd: a layout (.json/.svg) or G-code file, a mesh (prepare, then cut), or a `cover` folder");
-    sub->add_option("INPUT", a->input, "layout.json|.svg (cut), .gcode (print), mesh (prepare + cut), or a folder of `coverit cover`")->required();
+    sub->add_option("INPUT", a->input, "layout.json|.svg (cut), .gcode (print), mesh (prepare, then cut on --device and print on --printer), or a folder of `coverit cover`")->required();
     sub->add_option("--device", a->device, "Configured device to cut on (or print on, for a .gcode file)");
     sub->add_option("--printer", a->printer, "Configured printer for the folder's (or file's) G-code");
     sub->add_option("--priority", a->priority, "Higher runs first on its device (-1000..1000)");
@@ -251,6 +259,8 @@ void register_daemon_client(CLI::App& app, GlobalOptions&) {
     sub->add_option("--material", a->material, "Mesh: the material preset (default felt)");
     sub->add_option("--size-mm", a->size_mm, "Mesh: scale so the largest extent is this many mm");
     sub->add_option("--sheet-width-mm", a->sheet_width_mm, "Mesh: width of the roll the patches are laid out on, mm (default 500; use the cutter's)");
+    sub->add_option("--print-material", a->print_material, "Mesh with --printer: the printer profile's material to slice with (default pla)");
+    sub->add_flag("--y-up", a->y_up, "Mesh with --printer: the model's up axis is Y (OBJ, glTF habit)");
     sub->add_flag("--json", a->json, "Print {\"jobs\": [ids]}");
     a->daemon.add_to(*sub);
     sub->callback([a] {
