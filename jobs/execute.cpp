@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/print/stand_up.hpp"
 #include "core/common/error.hpp"
 #include "core/export/drawing.hpp"
 #include "core/mesh/mesh_io.hpp"
@@ -316,6 +317,13 @@ ExecResult run_prepare_job(const Job& job, const ExecContext& ctx) {
       if (!job.options["material"].is_string()) throw UserError(job.input.name + ": option 'material' must be a preset name");
       project.material = job.options["material"].get<std::string>();
     }
+    UpDirection up = UpDirection::PlusZ;
+    if (job.options.contains("up")) {
+      const auto& u = job.options["up"];
+      const auto d = u.is_string() ? parse_up_direction(u.get<std::string>()) : std::nullopt;
+      if (!d) throw UserError(job.input.name + ": option 'up' must be +x, -x, +y, -y, +z or -z");
+      up = *d;
+    }
     CoverOptions co;
     co.make_guide = false;
     if (job.options.contains("sheet_width_mm")) {
@@ -333,7 +341,8 @@ ExecResult run_prepare_job(const Job& job, const ExecContext& ctx) {
     ExecResult r;
     r.state = JobState::Done;
     r.artifacts.push_back(ctx.spool->put("layout.svg", write_svg(cr.layout.drawing)));
-    if (const Mesh* m = cr.print_mesh()) r.artifacts.push_back(ctx.spool->put("print.stl", write_stl_binary(*m)));
+    if (const Mesh* m = cr.print_mesh())  // standing on the bed: the model's up axis as +Z
+      r.artifacts.push_back(ctx.spool->put("print.stl", write_stl_binary(stand_up(*m, up))));
     prog.stage = "done";
     prog.fraction = 1;
     r.progress = prog;

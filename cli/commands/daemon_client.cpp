@@ -153,12 +153,13 @@ int run_send(const SendArgs& a) {
       if (!a.material.empty()) po["material"] = a.material;
       if (a.size_mm) po["size_mm"] = *a.size_mm;
       if (a.sheet_width_mm) po["sheet_width_mm"] = *a.sheet_width_mm;
+      if (a.y_up) po["up"] = "+y";  // the prepare job writes print.stl standing on the bed
       const auto prep = submit(o, {{"kind", "prepare"}, {"priority", a.priority}, {"options", po}, {"file", file_field(in)}});
       ids.push_back(prep);
       if (!a.device.empty()) ids.push_back(submit(o, {{"kind", "cut"}, {"device", a.device}, {"priority", a.priority}, {"depends_on", prep}}));
       // The etched print: sliced on the daemon with the printer profile's settings.
       if (!a.printer.empty()) {
-        nlohmann::json pp = {{"up", a.y_up ? "y" : "z"}};
+        nlohmann::json pp = {{"up", "z"}};  // already standing (prepare's "up")
         if (!a.print_material.empty()) pp["material"] = a.print_material;
         ids.push_back(submit(o, {{"kind", "print"}, {"device", a.printer}, {"priority", a.priority}, {"depends_on", prep}, {"options", pp}}));
       }
