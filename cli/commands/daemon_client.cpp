@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <set>
 #include <nlohmann/json.hpp>
 
 #include "cli/commands/commands.hpp"
@@ -227,6 +228,31 @@ int run_watch(const DaemonArgs& d, std::int64_t id, double max_s) {
   return kDeviceFailure;
 }
 
+
+// Downloads every artifact of a job into `dir` (names as the daemon gives them; the
+// newest of each name), each written atomically.
+int run_artifacts(const DaemonArgs& d, std::int64_t id, const std::string& dir) {
+  const jobs::ClientOptions o = d.options();
+  const std::string base = "/api/v1/jobs/" + std::to_string(id) + "/artifacts";
+  const auto list = expect_ok(jobs::http_request(o, "GET", base));
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw UserError(dir, 0, "cannot create the folder: " + ec.message());
+  std::set<std::string> seen;
+  for (const auto& a : list["artifacts"]) {
+    const std::string name = a["name"].get<std::string>();
+    if (!seen.insert(name).second) continue;
+    // The daemon names artifacts itself; refuse anything that would leave the folder.
+    if (name.empty() || name.find('/') != std::string::npos || name.find('\\') != std::string::npos || name[0] == '.')
+      throw UserError("job " + std::to_string(id) + ": artifact name '" + name + "' is not a plain file name");
+    const auto r = jobs::http_request(o, "GET", base + "/" + name);
+    if (r.status != 200) expect_ok(r);
+    write_file_atomically(fs::path(dir) / name, r.body);
+    std::cout << (fs::path(dir) / name).string() << " (" << r.body.size() << " bytes)\n";
+  }
+  return kOk;
+}
+
 void add_client_command(CLI::App& app, const std::string& op, const std::string& help) {
   struct A {
     DaemonArgs d;
@@ -305,6 +331,25 @@ void register_daemon_client(CLI::App& app, GlobalOptions&) {
         rc = f.code;
       }
       if (rc != kOk) throw CLI::RuntimeError(rc);
+    });
+  }
+  {
+    struct A {
+      DaemonArgs d;
+      std::int64_t id = 0;
+      std::string out;
+    };
+    auto a = std::make_shared<A>();
+    CLI::App* sub = app.add_subcommand("artifacts", "Download the outputs of a coveritd job (layout.svg, print.stl, recordings) into a folder");
+    sub->add_option("JOB", a->id, "Job id")->required()->check(CLI::PositiveNumber);
+    sub->add_option("--out", a->out, "Folder to write them to")->required();
+    a->d.add_to(*sub);
+    sub->callback([a] {
+      try {
+        run_artifacts(a->d, a->id, a->out);
+      } catch (const Failure& f) {
+        throw CLI::RuntimeError(f.code);
+      }
     });
   }
   add_client_command(app, "cancel", "Cancel a coveritd job (a running one stops within a second)");

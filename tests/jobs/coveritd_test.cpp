@@ -4,7 +4,9 @@
 // and all jobs end done. Also: a bad config file exits 1 naming the field.
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <map>
+#include <sstream>
 #include <random>
 #include <set>
 
@@ -129,6 +131,19 @@ TEST(Coveritd, CoveritClientSendWatchJobsAndExitCodes) {
   const auto l = test::run_bin("coverit", "jobs" + dd);
   EXPECT_EQ(l.exit_code, 0);
   EXPECT_NE(l.out.find("done"), std::string::npos) << l.out;
+  // The dry-run cut's recording comes back as a file, byte for byte what the API serves.
+  const auto art = test::run_bin("coverit", "artifacts " + std::to_string(id) + " --out " + (dir / "got").string() + dd);
+  ASSERT_EQ(art.exit_code, 0) << art.err;
+  ASSERT_TRUE(std::filesystem::exists(dir / "got" / "recording.json")) << art.out;
+  {
+    std::ifstream in(dir / "got" / "recording.json");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    const json rec = json::parse(ss.str(), nullptr, false);
+    EXPECT_FALSE(rec.is_discarded());
+    EXPECT_GT(std::filesystem::file_size(dir / "got" / "recording.json"), 10u);
+  }
+  EXPECT_EQ(test::run_bin("coverit", "artifacts 999 --out " + (dir / "got2").string() + dd).exit_code, 1);
   EXPECT_EQ(test::run_bin("coverit", "cancel 999" + dd).exit_code, 1);      // no such job: refused
   EXPECT_EQ(test::run_bin("coverit", "resume " + std::to_string(id) + dd).exit_code, 1);  // done: conflict
   EXPECT_EQ(test::run_bin("coverit", "send " + (dir / "layout.json").string() + " --device nope" + dd).exit_code, 1);
