@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <thread>
 #include <vector>
@@ -55,21 +56,31 @@ struct Row {
   std::size_t resends = 0, overflows = 0, max_queue = 0;
 };
 
+// A printer simulator on a pty and the host's end of it at 115200 baud.
+struct Rig {
+  std::unique_ptr<simulators::MarlinSimServer> server;
+  std::unique_ptr<Transport> link;
+  /// "" when both are open, else why not.
+  std::string open(const PrinterProfile& profile, const simulators::MarlinSimOptions& so) {
+    server = simulators::MarlinSimServer::on_pty(profile, so);
+    LineSettings ls;
+    ls.baud = 115200;
+    link = make_termios_transport(server->path(), ls);
+    return link->open(deadline_in(std::chrono::seconds(2))).ok() ? "" : "cannot open the pty";
+  }
+};
+
 Row run(const PrinterProfile& profile, const GcodeProgram& prog, bool windowing, double latency_ms) {
   simulators::MarlinSimOptions so;
   so.baud = 115200;
   so.latency_ms = latency_ms;
   so.speed_factor = 1;
   so.dtr_reset = true;
-  auto server = simulators::MarlinSimServer::on_pty(profile, so);
-  LineSettings ls;
-  ls.baud = 115200;
-  auto t = make_termios_transport(server->path(), ls);
+  Rig rig;
   Row row;
-  if (!t->open(deadline_in(std::chrono::seconds(2))).ok()) {
-    row.error = "cannot open the pty";
-    return row;
-  }
+  if (row.error = rig.open(profile, so); !row.error.empty()) return row;
+  Transport* t = rig.link.get();
+  simulators::MarlinSimServer* server = rig.server.get();
   MarlinOptions o;
   o.windowing = windowing;
   o.ok_timeout = std::chrono::milliseconds(2000);
@@ -110,15 +121,11 @@ CorruptRow run_corrupted(const PrinterProfile& profile, const GcodeProgram& prog
   so.faults.corrupt_to_host = 0.01;
   so.speed_factor = 2000;
   so.dtr_reset = true;
-  auto server = simulators::MarlinSimServer::on_pty(profile, so);
-  LineSettings ls;
-  ls.baud = 115200;
-  auto t = make_termios_transport(server->path(), ls);
+  Rig rig;
   CorruptRow row;
-  if (!t->open(deadline_in(std::chrono::seconds(2))).ok()) {
-    row.error = "cannot open the pty";
-    return row;
-  }
+  if (row.error = rig.open(profile, so); !row.error.empty()) return row;
+  Transport* t = rig.link.get();
+  simulators::MarlinSimServer* server = rig.server.get();
   MarlinOptions o;
   o.ok_timeout = std::chrono::milliseconds(25);  // the simulator runs 2000x
   o.deadline = deadline_in(std::chrono::hours(2));
