@@ -73,11 +73,13 @@ nlohmann::json read_json(const std::filesystem::path& p) {
 class PrintAcceptance : public ::testing::Test {
 protected:
   static void SetUpTestSuite() {
-    out_ = new std::filesystem::path(test::temp_dir() / "bunny");
-    const auto r = test::run_bin("coverit", "cover " + q(test::mesh_path("bunny.obj")) +
-                                                " --size-mm 100 --material felt --up y --no-guide --out " + q(*out_));
-    exit_code_ = r.exit_code;
-    err_ = new std::string(r.err);
+    // One `coverit cover` for the whole suite, not one per test process.
+    const auto run = test::shared_run("print-acceptance-bunny", "coverit",
+                                      "cover " + q(test::mesh_path("bunny.obj")) +
+                                          " --size-mm 100 --material felt --up y --no-guide --out OUT");
+    out_ = new std::filesystem::path(run.dir);
+    exit_code_ = run.result.exit_code;
+    err_ = new std::string(run.result.err);
   }
   static void TearDownTestSuite() {
     delete out_;
@@ -261,11 +263,13 @@ TEST_F(PrintAcceptance, SlicedAndPrintedOnTheSimulatorMoveForMove) {
   simulators::MarlinSimOptions so;
   so.speed_factor = 2000;  // motion and heating; the serial line is not paced
   auto server = simulators::MarlinSimServer::on_pty(profile, so);
-  const auto model = *out_ / "print.3mf";
+  // A copy of its own: the print writes its G-code and journal next to the model.
+  const auto model = test::temp_dir() / "print.3mf";
+  std::filesystem::copy_file(*out_ / "print.3mf", model);
   const auto r = test::run_bin("coverit", "print " + q(model) + " --printer generic-marlin2@" + server->path() + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
   EXPECT_NE(r.out.find("\"state\": \"done\""), std::string::npos) << r.out;
-  const auto gcode = *out_ / "print.gcode";
+  const auto gcode = model.parent_path() / "print.gcode";
   ASSERT_TRUE(std::filesystem::exists(gcode));
   for (int i = 0; i < 5000 && !server->with([](const simulators::MarlinSim& s) { return s.idle(); }); ++i)
     std::this_thread::sleep_for(2ms);

@@ -1,6 +1,8 @@
 #include "tests/support/test_support.hpp"
 
 #include <gtest/gtest.h>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -69,6 +71,44 @@ RunResult run_bin(const std::string& program, const std::string& args) {
   r.err = slurp(err);
   std::filesystem::remove_all(dir);
   return r;
+}
+
+SharedRun shared_run(const std::string& key, const std::string& program, const std::string& args_with_OUT) {
+  const auto bin = bin_dir() / program;
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(bin, ec);
+  const auto mtime = std::filesystem::last_write_time(bin, ec).time_since_epoch().count();
+  const auto root = bin_dir().parent_path() / "test-cache";
+  std::filesystem::create_directories(root);
+  const std::string stem = key + "-" + std::to_string(size) + "-" + std::to_string(mtime);
+  SharedRun s;
+  s.dir = root / stem;
+  const auto lock_path = root / (stem + ".lock");
+  const int fd = ::open(lock_path.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644);
+  if (fd >= 0) ::flock(fd, LOCK_EX);  // without a lock the run simply happens here
+  const auto done = s.dir / ".shared-run";
+  if (std::filesystem::exists(done)) {
+    std::ifstream in(done);
+    in >> s.result.exit_code;
+    s.result.err = slurp(s.dir / ".shared-run.err");
+    s.result.out = slurp(s.dir / ".shared-run.out");
+  } else {
+    std::filesystem::remove_all(s.dir);
+    std::filesystem::create_directories(s.dir);
+    std::string args = args_with_OUT;
+    const std::string quoted = "'" + s.dir.string() + "'";
+    for (std::size_t at = args.find("OUT"); at != std::string::npos; at = args.find("OUT", at + quoted.size()))
+      args.replace(at, 3, quoted);
+    s.result = run_bin(program, args);
+    std::ofstream(s.dir / ".shared-run.err") << s.result.err;
+    std::ofstream(s.dir / ".shared-run.out") << s.result.out;
+    std::ofstream(done) << s.result.exit_code << "\n";
+  }
+  if (fd >= 0) {
+    ::flock(fd, LOCK_UN);
+    ::close(fd);
+  }
+  return s;
 }
 
 }  // namespace coverit::test

@@ -31,4 +31,15 @@ struct RunResult {
 /// Runs a program of build/bin with arguments (shell-quoted here), captures output.
 RunResult run_bin(const std::string& program, const std::string& args);
 
+/// The output folder of one slow CLI run shared by the test processes of one suite
+/// (gtest_discover_tests runs each test in a process of its own): the first process to
+/// ask runs `args` of build/bin/`program` with OUT replaced by a fresh folder, under a
+/// file lock; the others wait for it and reuse the folder and its result. The folder is
+/// keyed by `key` and the program's size and mtime, so a rebuilt binary runs again.
+struct SharedRun {
+  std::filesystem::path dir;  ///< the run's output folder
+  RunResult result;           ///< the run's exit code and output
+};
+SharedRun shared_run(const std::string& key, const std::string& program, const std::string& args_with_OUT);
+
 }  // namespace coverit::test
