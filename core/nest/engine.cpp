@@ -252,6 +252,176 @@ Engine::Engine(const Problem& problem, const NestOptions& options)
   }
 }
 
+namespace {
+
+__extension__ typedef __int128 Wide;
+
+// Twice the signed area of (a, b, c): > 0 when c is left of a→b.
+Wide cross3(const IntPoint& a, const IntPoint& b, const IntPoint& c) {
+  return static_cast<Wide>(b.X - a.X) * (c.Y - a.Y) - static_cast<Wide>(b.Y - a.Y) * (c.X - a.X);
+}
+
+// p in the closed triangle (a, b, c), CCW.
+bool in_triangle(const IntPoint& p, const IntPoint& a, const IntPoint& b, const IntPoint& c) {
+  return cross3(a, b, p) >= 0 && cross3(b, c, p) >= 0 && cross3(c, a, p) >= 0;
+}
+
+bool convex_ring(const Path& pts, const std::vector<std::uint32_t>& ring) {
+  const std::size_t n = ring.size();
+  for (std::size_t i = 0; i < n; ++i)
+    if (cross3(pts[ring[(i + n - 1) % n]], pts[ring[i]], pts[ring[(i + 1) % n]]) < 0) return false;
+  return true;
+}
+
+}  // namespace
+
+Paths convex_pieces(const Path& polygon) {
+  // Distinct consecutive vertices, CCW.
+  Path pts;
+  pts.reserve(polygon.size());
+  for (const IntPoint& q : polygon)
+    if (pts.empty() || q.X != pts.back().X || q.Y != pts.back().Y) pts.push_back(q);
+  while (pts.size() > 1 && pts.front().X == pts.back().X && pts.front().Y == pts.back().Y) pts.pop_back();
+  if (pts.size() < 3) return {};
+  if (ClipperLib::Area(pts) < 0) std::reverse(pts.begin(), pts.end());
+  const std::size_t n = pts.size();
+
+  // Ear clipping (O(n²) per ear at worst; outlines here have a few hundred vertices).
+  std::vector<std::uint32_t> left(n);
+  std::iota(left.begin(), left.end(), 0u);
+  std::vector<std::vector<std::uint32_t>> pieces;
+  std::size_t guard = 0;
+  while (left.size() > 3) {
+    const std::size_t m = left.size();
+    bool clipped = false;
+    for (std::size_t k = 0; k < m && !clipped; ++k) {
+      const std::size_t i = (k + guard) % m;
+      const std::uint32_t a = left[(i + m - 1) % m], b = left[i], c = left[(i + 1) % m];
+      const Wide turn = cross3(pts[a], pts[b], pts[c]);
+      if (turn < 0) continue;
+      if (turn == 0) {  // a straight (or folded-back) corner: drop the vertex, no triangle
+        const bool straight = (static_cast<Wide>(pts[b].X - pts[a].X) * (pts[c].X - pts[b].X) +
+                               static_cast<Wide>(pts[b].Y - pts[a].Y) * (pts[c].Y - pts[b].Y)) > 0;
+        if (!straight) continue;
+        left.erase(left.begin() + static_cast<std::ptrdiff_t>(i));
+        clipped = true;
+        break;
+      }
+      bool empty = true;
+      for (std::size_t j = 0; j < m && empty; ++j) {
+        const std::uint32_t r = left[j];
+        if (r == a || r == b || r == c) continue;
+        const IntPoint& q = pts[r];
+        if ((q.X == pts[a].X && q.Y == pts[a].Y) || (q.X == pts[c].X && q.Y == pts[c].Y)) continue;
+        if (in_triangle(q, pts[a], pts[b], pts[c])) empty = false;
+      }
+      if (!empty) continue;
+      pieces.push_back({a, b, c});
+      left.erase(left.begin() + static_cast<std::ptrdiff_t>(i));
+      guard = i;
+      clipped = true;
+    }
+    if (!clipped) return {};  // not simple: the caller sweeps the boundary instead
+  }
+  if (left.size() == 3 && cross3(pts[left[0]], pts[left[1]], pts[left[2]]) > 0) pieces.push_back(left);
+
+  // Hertel–Mehlhorn: remove a diagonal when the merged piece is convex; repeat.
+  bool merged = true;
+  while (merged) {
+    merged = false;
+    for (std::size_t p = 0; p < pieces.size(); ++p) {
+      if (pieces[p].empty()) continue;
+      for (std::size_t q = p + 1; q < pieces.size() && !merged; ++q) {
+        if (pieces[q].empty()) continue;
+        const auto& P = pieces[p];
+        const auto& Q = pieces[q];
+        // A directed edge u→v of P that Q has as v→u.
+        for (std::size_t i = 0; i < P.size() && !merged; ++i) {
+          const std::uint32_t u = P[i], v = P[(i + 1) % P.size()];
+          for (std::size_t j = 0; j < Q.size(); ++j) {
+            if (Q[j] != v || Q[(j + 1) % Q.size()] != u) continue;
+            // P from v round to u, then Q from u round to v (without repeating them).
+            std::vector<std::uint32_t> ring;
+            for (std::size_t t = 0; t < P.size(); ++t) ring.push_back(P[(i + 1 + t) % P.size()]);
+            for (std::size_t t = 2; t < Q.size(); ++t) ring.push_back(Q[(j + t) % Q.size()]);
+            if (convex_ring(pts, ring)) {
+              pieces[p] = std::move(ring);
+              pieces[q].clear();
+              merged = true;
+            }
+            break;
+          }
+        }
+      }
+    }
+  }
+  Paths out;
+  for (const auto& ring : pieces) {
+    if (ring.size() < 3) continue;
+    Path piece;
+    for (std::uint32_t k : ring) piece.push_back(pts[k]);
+    out.push_back(std::move(piece));
+  }
+  return out;
+}
+
+Paths union_balanced(const Paths& polygons) {
+  // Unions of neighbours first, then of those: every level drops the inner edges, so
+  // no sweep sees all the overlapping pieces at once (their crossings are what costs).
+  std::vector<Paths> level;
+  level.reserve(polygons.size());
+  for (const Path& p : polygons) level.push_back(Paths{p});
+  if (level.empty()) return {};
+  while (level.size() > 1) {
+    std::vector<Paths> next;
+    next.reserve((level.size() + 1) / 2);
+    for (std::size_t i = 0; i < level.size(); i += 2) {
+      if (i + 1 == level.size()) {
+        next.push_back(std::move(level[i]));
+        break;
+      }
+      ClipperLib::Clipper clip;
+      clip.AddPaths(level[i], ClipperLib::ptSubject, true);
+      clip.AddPaths(level[i + 1], ClipperLib::ptClip, true);
+      Paths u;
+      clip.Execute(ClipperLib::ctUnion, u, ClipperLib::pftNonZero, ClipperLib::pftNonZero);
+      next.push_back(std::move(u));
+    }
+    level = std::move(next);
+  }
+  if (level.front().size() == 1 && polygons.size() == 1) {  // a single convex piece: orient it
+    Paths one = std::move(level.front());
+    if (!ClipperLib::Orientation(one.front())) ClipperLib::ReversePath(one.front());
+    return one;
+  }
+  return std::move(level.front());
+}
+
+Path convex_sum(const Path& a, const Path& b) {
+  std::vector<IntPoint> sums;
+  sums.reserve(a.size() * b.size());
+  for (const IntPoint& p : a)
+    for (const IntPoint& q : b) sums.push_back({p.X + q.X, p.Y + q.Y});
+  std::sort(sums.begin(), sums.end(), [](const IntPoint& l, const IntPoint& r) { return l.X < r.X || (l.X == r.X && l.Y < r.Y); });
+  sums.erase(std::unique(sums.begin(), sums.end(), [](const IntPoint& l, const IntPoint& r) { return l.X == r.X && l.Y == r.Y; }),
+             sums.end());
+  if (sums.size() < 3) return sums;
+  // Andrew's monotone chain, strictly convex, CCW.
+  Path hull(2 * sums.size());
+  std::size_t k = 0;
+  for (const IntPoint& p : sums) {
+    while (k >= 2 && cross3(hull[k - 2], hull[k - 1], p) <= 0) --k;
+    hull[k++] = p;
+  }
+  for (std::size_t i = sums.size() - 1, lower = k + 1; i-- > 0;) {
+    const IntPoint& p = sums[i];
+    while (k >= lower && cross3(hull[k - 2], hull[k - 1], p) <= 0) --k;
+    hull[k++] = p;
+  }
+  hull.resize(k - 1);
+  return hull;
+}
+
 Engine::~Engine() {
   for (auto& p : cache_) delete p.load();
 }
@@ -264,6 +434,7 @@ std::uint32_t Engine::add_shape(std::uint32_t item, Orientation o) {
   s.outline = to_path(transform(cleaned[item], o.rotation_deg, o.mirrored, {0, 0}), scale);
   if (s.outline.size() < 3) throw UserError("item " + problem_.items[item].id + ": too small to nest");
   s.inflated = offset_path(s.outline, problem_.spacing_mm * 0.5 * scale, std::max(0.25, problem_.spacing_mm * 0.5 * scale * 0.005));
+  s.convex = convex_pieces(s.outline);
   bbox(s.outline, s.minx, s.miny, s.maxx, s.maxy);
   bbox(s.inflated, s.iminx, s.iminy, s.imaxx, s.imaxy);
   s.size = static_cast<double>(std::max(s.imaxx - s.iminx, s.imaxy - s.iminy));
@@ -289,6 +460,7 @@ std::uint32_t Engine::add_region(const Polygon& region) {
   s.outline = to_path(clean_polygon(region, "forbidden region"), scale);
   if (s.outline.size() < 3) throw UserError("forbidden region: too small");
   s.inflated = offset_path(s.outline, problem_.spacing_mm * 0.5 * scale, std::max(0.25, problem_.spacing_mm * 0.5 * scale * 0.005));
+  s.convex = convex_pieces(s.outline);
   bbox(s.outline, s.minx, s.miny, s.maxx, s.maxy);
   bbox(s.inflated, s.iminx, s.iminy, s.imaxx, s.imaxy);
   s.size = static_cast<double>(std::max(s.maxx - s.minx, s.maxy - s.miny));
@@ -318,21 +490,40 @@ const Nfp& Engine::nfp(std::uint32_t fixed, std::uint32_t moving) const {
   // sum is taken on the outlines (few vertices) and offset once at the end.
   const Path& a = shapes[fixed].outline;
   const Path& b = shapes[moving].outline;
-  Path nb(b.size());
-  for (std::size_t i = 0; i < b.size(); ++i) nb[i] = IntPoint{-b[i].X, -b[i].Y};
-  Paths sum;
-  // Boundary of A swept by -B: every relative position where the boundaries meet.
-  ClipperLib::MinkowskiSum(nb, a, sum, true);
-  // The positions where one lies wholly inside the other: A - b0 and a0 - B.
-  Path a_shift(a.size()), b_shift(nb.size());
-  for (std::size_t i = 0; i < a.size(); ++i) a_shift[i] = IntPoint{a[i].X - b[0].X, a[i].Y - b[0].Y};
-  for (std::size_t i = 0; i < nb.size(); ++i) b_shift[i] = IntPoint{nb[i].X + a[0].X, nb[i].Y + a[0].Y};
-  ClipperLib::Clipper clip;
-  clip.AddPaths(sum, ClipperLib::ptSubject, true);
-  clip.AddPath(a_shift, ClipperLib::ptClip, true);
-  clip.AddPath(b_shift, ClipperLib::ptClip, true);
   auto out = std::make_unique<Nfp>();
-  clip.Execute(ClipperLib::ctUnion, out->paths, ClipperLib::pftNonZero, ClipperLib::pftNonZero);
+  const Paths& ca = shapes[fixed].convex;
+  const Paths& cb = shapes[moving].convex;
+  if (!ca.empty() && !cb.empty()) {
+    // A ⊕ −B is the union of the sums of their convex pieces: few small convex polygons
+    // instead of |A|·|B| overlapping quads (whose union is what costs).
+    Paths sums;
+    sums.reserve(ca.size() * cb.size());
+    Path neg;
+    for (const Path& pb : cb) {
+      neg.resize(pb.size());
+      for (std::size_t i = 0; i < pb.size(); ++i) neg[pb.size() - 1 - i] = IntPoint{-pb[i].X, -pb[i].Y};  // CCW again
+      for (const Path& pa : ca) {
+        Path h = convex_sum(pa, neg);
+        if (h.size() >= 3) sums.push_back(std::move(h));
+      }
+    }
+    out->paths = union_balanced(sums);
+  } else {
+    Path nb(b.size());
+    for (std::size_t i = 0; i < b.size(); ++i) nb[i] = IntPoint{-b[i].X, -b[i].Y};
+    Paths sum;
+    // Boundary of A swept by -B: every relative position where the boundaries meet.
+    ClipperLib::MinkowskiSum(nb, a, sum, true);
+    // The positions where one lies wholly inside the other: A - b0 and a0 - B.
+    Path a_shift(a.size()), b_shift(nb.size());
+    for (std::size_t i = 0; i < a.size(); ++i) a_shift[i] = IntPoint{a[i].X - b[0].X, a[i].Y - b[0].Y};
+    for (std::size_t i = 0; i < nb.size(); ++i) b_shift[i] = IntPoint{nb[i].X + a[0].X, nb[i].Y + a[0].Y};
+    ClipperLib::Clipper clip;
+    clip.AddPaths(sum, ClipperLib::ptSubject, true);
+    clip.AddPath(a_shift, ClipperLib::ptClip, true);
+    clip.AddPath(b_shift, ClipperLib::ptClip, true);
+    clip.Execute(ClipperLib::ctUnion, out->paths, ClipperLib::pftNonZero, ClipperLib::pftNonZero);
+  }
   // Holes are positions where the moving shape fits inside a pocket of the fixed one.
   // Rounding in the union of the Minkowski quads also leaves sliver holes that are not
   // feasible: keep a hole only when the shapes placed at one of its vertices do not overlap.

@@ -56,11 +56,23 @@ struct Shape {
   Orientation orientation;
   Path outline;   ///< the part itself, CCW
   Path inflated;  ///< outline grown by half the spacing (what no-fit polygons use)
+  /// The outline cut into convex pieces (CCW), so a no-fit polygon is the union of small
+  /// convex sums; empty when the cut failed (then the boundary sweep is used).
+  Paths convex;
   cInt minx = 0, miny = 0, maxx = 0, maxy = 0;  ///< bbox of outline
   cInt iminx = 0, iminy = 0, imaxx = 0, imaxy = 0;  ///< bbox of inflated
   double size = 1;  ///< max extent of inflated, units
   double area_mm2 = 0;
 };
+
+/// A simple polygon (either orientation) cut into convex CCW pieces: ear-clipping
+/// triangulation, then Hertel–Mehlhorn (a diagonal goes when both pieces stay convex).
+/// Empty when the polygon has fewer than 3 vertices or no ear can be found (not simple).
+Paths convex_pieces(const Path& polygon);
+/// The union of many polygons (non-zero fill), merged pairwise in a balanced tree.
+Paths union_balanced(const Paths& polygons);
+/// The Minkowski sum of two convex CCW polygons (exact, integer), CCW.
+Path convex_sum(const Path& a, const Path& b);
 
 /// A no-fit polygon: the positions of the moving shape's origin, relative to the fixed
 /// shape's origin, where the two (inflated) shapes overlap (strict interior).
