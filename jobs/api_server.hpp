@@ -8,6 +8,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <string_view>
 
 #include "jobs/controller.hpp"
 #include "jobs/spool.hpp"
@@ -31,6 +32,11 @@ struct ApiOptions {
 /// written with mode 0600 on first start. Throws std::runtime_error naming the file when
 /// it cannot, or when the file is readable by others.
 std::string load_or_make_token(const std::filesystem::path& data_dir);
+
+/// Compares two strings in time that depends only on their lengths, never on where they
+/// first differ (no early exit): the API token check uses it so that the reply time
+/// tells an attacker nothing about how much of a guessed token is right.
+bool constant_time_equal(std::string_view a, std::string_view b);
 
 /// Decodes standard base64 (padding optional); false on a bad character.
 bool decode_base64(const std::string& in, std::string& out);
