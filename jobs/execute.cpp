@@ -215,13 +215,22 @@ ExecResult run_print_job(const Job& job, const ExecContext& ctx) {
         write_file_durably(gcode, input_bytes(job, ctx));
       }
     }
+    // The G-code this job streams (the input, or what the slicer made of it) is kept as
+    // the artifact print.gcode, once per job (a resumed run streams the same file).
+    std::vector<Artifact> kept;
+    if (std::none_of(job.artifacts.begin(), job.artifacts.end(), [](const Artifact& a) { return a.name == "print.gcode"; }))
+      kept.push_back(ctx.spool->put("print.gcode", read_file_bytes(gcode)));
+    auto with_kept = [&](ExecResult r) {
+      r.artifacts.insert(r.artifacts.begin(), kept.begin(), kept.end());
+      return r;
+    };
     const GcodeProgram program = load_gcode(gcode);
-    if (program.lines.empty()) throw UserError(job.input.name + ": no G-code commands");
+    if (program.lines.empty()) return with_kept(failed(job.input.name + ": no G-code commands", prog));
     std::size_t from_line = 0;
     std::string preamble;
     if (job.resume && fs::exists(journal)) {
       const PrintJournal j = read_journal(journal);
-      if (j.file_hash != program.hash) throw UserError(journal.string() + ": journal of another file");
+      if (j.file_hash != program.hash) return with_kept(failed(journal.string() + ": journal of another file", prog));
       if (j.status != JournalStatus::Done && j.line < program.lines.size()) {
         from_line = j.line;
         preamble = resume_preamble(j, profile);
@@ -244,7 +253,7 @@ ExecResult run_print_job(const Job& job, const ExecContext& ctx) {
     ls.baud = (port.rfind("/dev/pts/", 0) == 0) ? 115200 : profile.serial.baud;
     auto transport = port.rfind("/dev/pts/", 0) == 0 ? make_termios_transport(port, ls) : make_serialport_transport(port, ls);
     const IoStatus open = transport->open(deadline_in(std::chrono::seconds(5)));
-    if (!open.ok()) return failed(ctx.device.name + ": " + transport->describe() + ": " + open.message, prog);
+    if (!open.ok()) return with_kept(failed(ctx.device.name + ": " + transport->describe() + ": " + open.message, prog));
     MarlinOptions mo;
     mo.deadline = Clock::now() + std::chrono::milliseconds(static_cast<long long>(ctx.timeout_s * 1000));
     mo.start_timeout = std::chrono::milliseconds(static_cast<long long>((profile.serial.boot_s / (ctx.simulate ? ctx.sim_speed : 1) + 3) * 1000));
@@ -291,7 +300,7 @@ ExecResult run_print_job(const Job& job, const ExecContext& ctx) {
       prog.fraction = 1;
     }
     r.progress = prog;
-    return r;
+    return with_kept(std::move(r));
   } catch (const std::exception& e) {
     return failed(e.what(), prog);
   }

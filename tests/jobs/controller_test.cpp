@@ -95,8 +95,13 @@ TEST(Controller, MixedJobsOnFourDevicesAllEndDoneOneAtATimePerDevice) {
       EXPECT_GT(recorded_cuts(spool, j), 0u) << j.id;
     } else {
       EXPECT_EQ(j.progress.lines_acked, j.progress.lines_total) << j.id;
-      ASSERT_FALSE(j.artifacts.empty());
-      EXPECT_EQ(j.artifacts[0].name, "moves.json");
+      // The streamed G-code is kept (print.gcode: here the uploaded file, byte for
+      // byte), then the dry run's moves.
+      ASSERT_EQ(j.artifacts.size(), 2u) << j.id;
+      EXPECT_EQ(j.artifacts[0].name, "print.gcode");
+      EXPECT_EQ(j.artifacts[0].hash, j.input.hash);
+      EXPECT_EQ(spool.read(j.artifacts[0].hash), spool.read(j.input.hash));
+      EXPECT_EQ(j.artifacts[1].name, "moves.json");
     }
   }
   EXPECT_EQ(store.list().size(), ids.size());
