@@ -6,6 +6,7 @@
 
 #include <httplib.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
@@ -58,6 +59,19 @@ std::string load_or_make_token(const fs::path& data_dir) {
   throw std::runtime_error("cannot read or create " + file.string());
 }
 
+bool constant_time_equal(std::string_view a, std::string_view b) {
+  // Every byte of the longer string is visited; differences (and the length difference)
+  // are OR-ed together, so the loop never stops early.
+  const std::size_t n = std::max(a.size(), b.size());
+  volatile unsigned char diff = a.size() == b.size() ? 0 : 1;
+  for (std::size_t i = 0; i < n; ++i) {
+    const unsigned char x = i < a.size() ? static_cast<unsigned char>(a[i]) : 0;
+    const unsigned char y = i < b.size() ? static_cast<unsigned char>(b[i]) : 0;
+    diff = static_cast<unsigned char>(diff | (x ^ y));
+  }
+  return diff == 0;
+}
+
 bool decode_base64(const std::string& in, std::string& out) {
   out.clear();
   unsigned buf = 0;
@@ -100,7 +114,8 @@ void send_op(httplib::Response& res, const OpResult& r) {
 
 json device_json(const DeviceStatus& s) {
   return {{"name", s.config.name},   {"kind", s.config.kind}, {"profile", s.config.profile}, {"port", s.config.port},
-          {"simulated", s.simulated}, {"status", s.status},    {"job", s.job},                {"queued", s.queued}};
+          {"simulated", s.simulated}, {"status", s.status},    {"job", s.job},                {"queued", s.queued},
+          {"port_now", s.port_now}};
 }
 
 bool parse_id(const std::string& s, std::int64_t& id) {
@@ -162,7 +177,7 @@ void ApiServer::routes() {
   s.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
     if (req.path == "/api/v1/health") return httplib::Server::HandlerResponse::Unhandled;
     const std::string want = "Bearer " + options_.token;
-    if (req.get_header_value("Authorization") != want) {
+    if (!constant_time_equal(req.get_header_value("Authorization"), want)) {
       send_error(res, 401, "unauthorized", "this request needs the daemon's token (Authorization: Bearer TOKEN; the token is in DATA_DIR/token)");
       return httplib::Server::HandlerResponse::Handled;
     }
@@ -191,6 +206,10 @@ void ApiServer::routes() {
       if (d.config.name == name) return send_json(res, 200, device_json(d));
     send_error(res, 404, "unknown_device", "no device '" + name + "' is configured");
   });
+
+  // Detected serial ports and USB devices, the profiles their USB ids match, the
+  // configured device on each, and every configured device's presence (jobs/detect.hpp).
+  s.Get("/api/v1/ports", [this](const httplib::Request&, httplib::Response& res) { send_json(res, 200, controller_.ports_json()); });
 
   s.Get("/api/v1/jobs", [this](const httplib::Request&, httplib::Response& res) {
     json out = json::array();

@@ -102,7 +102,7 @@ TEST(ApiServer, HealthNeedsNoTokenEverythingElseDoes) {
   const auto h = http_request(d.anonymous(), "GET", "/api/v1/health");
   EXPECT_EQ(h.status, 200) << h.error;
   EXPECT_EQ(h.json()["status"], "ok");
-  for (const char* path : {"/api/v1/jobs", "/api/v1/devices", "/api/v1/jobs/1", "/api/v1/events"})
+  for (const char* path : {"/api/v1/jobs", "/api/v1/devices", "/api/v1/jobs/1", "/api/v1/events", "/api/v1/ports"})
     expect_json_error(http_request(d.anonymous(), "GET", path), 401, "unauthorized");
   ClientOptions wrong = d.client;
   wrong.token = std::string(64, '0');
@@ -169,4 +169,51 @@ TEST(Base64, RoundTrip) {
   EXPECT_EQ(encode_base64("Man"), "TWFu");
   std::string out;
   EXPECT_FALSE(decode_base64("ab$c", out));
+}
+
+TEST(ConstantTimeEqual, ComparesWholeStrings) {
+  EXPECT_TRUE(constant_time_equal("", ""));
+  EXPECT_TRUE(constant_time_equal("Bearer abc", "Bearer abc"));
+  EXPECT_FALSE(constant_time_equal("Bearer abc", "Bearer abd"));  // last byte differs
+  EXPECT_FALSE(constant_time_equal("Bearer abc", "Xearer abc"));  // first byte differs
+  EXPECT_FALSE(constant_time_equal("Bearer abc", "Bearer ab"));   // a prefix is not equal
+  EXPECT_FALSE(constant_time_equal("Bearer ab", "Bearer abc"));
+  EXPECT_FALSE(constant_time_equal("", "x"));
+  EXPECT_FALSE(constant_time_equal(std::string_view("a\0", 2), "a"));  // a NUL byte counts
+}
+
+TEST(ApiServer, NearMissTokensAreRefused) {
+  Daemon d;
+  for (std::size_t at : {std::size_t{0}, d.token.size() / 2, d.token.size() - 1}) {
+    ClientOptions o = d.client;
+    o.token[at] = o.token[at] == 'a' ? 'b' : 'a';
+    expect_json_error(http_request(o, "GET", "/api/v1/jobs"), 401, "unauthorized");
+  }
+  ClientOptions longer = d.client;
+  longer.token += "0";
+  expect_json_error(http_request(longer, "GET", "/api/v1/jobs"), 401, "unauthorized");
+  ClientOptions shorter = d.client;
+  shorter.token.pop_back();
+  expect_json_error(http_request(shorter, "GET", "/api/v1/jobs"), 401, "unauthorized");
+  EXPECT_EQ(http_request(d.client, "GET", "/api/v1/jobs").status, 200);
+}
+
+TEST(ApiServer, PortsListsDetectedPortsAndEachDevicesPresence) {
+  Daemon d;
+  const auto r = http_request(d.client, "GET", "/api/v1/ports");
+  ASSERT_EQ(r.status, 200) << r.body;
+  const auto j = r.json();
+  ASSERT_TRUE(j["ports"].is_array());  // whatever this machine has plugged in
+  for (const auto& p : j["ports"]) {
+    EXPECT_TRUE(p["kind"] == "serial" || p["kind"] == "usb") << p;
+    EXPECT_TRUE(p["profiles"].is_array()) << p;
+  }
+  ASSERT_EQ(j["devices"].size(), 2u);
+  for (const auto& dev : j["devices"]) {
+    EXPECT_TRUE(dev["simulated"].get<bool>());
+    EXPECT_TRUE(dev["present"].get<bool>());  // a simulator is always there
+  }
+  const auto devs = http_request(d.client, "GET", "/api/v1/devices").json();
+  EXPECT_EQ(devs["devices"][0]["status"], "idle");
+  EXPECT_EQ(devs["devices"][0]["port_now"], "sim");
 }
