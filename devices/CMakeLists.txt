@@ -36,6 +36,7 @@ add_library(coverit_devices STATIC
   driver/marlin_driver.cpp
 )
 target_include_directories(coverit_devices PUBLIC ${PROJECT_SOURCE_DIR})
-target_compile_definitions(coverit_devices PRIVATE COVERIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(coverit_devices PRIVATE COVERIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           COVERIT_INSTALLED_PROFILES="${COVERIT_INSTALLED_PROFILES}")
 target_link_libraries(coverit_devices PUBLIC coverit_core PRIVATE tinyxml2::tinyxml2 nlohmann_json::nlohmann_json PkgConfig::LIBUSB PkgConfig::LIBSERIALPORT)
 coverit_configure_target(coverit_devices)

@@ -245,7 +245,11 @@ std::vector<CutterProfile> load_cutter_profiles(const std::filesystem::path& dir
 
 std::filesystem::path default_cutter_profile_dir() {
   if (const char* env = std::getenv("COVERIT_PROFILES"); env && *env) return std::filesystem::path(env) / "cutters";
-  return std::filesystem::path(COVERIT_SOURCE_DIR) / "firmware_profiles" / "cutters";
+  // The source tree's; an installed program whose source tree is gone: the installed ones.
+  const auto src = std::filesystem::path(COVERIT_SOURCE_DIR) / "firmware_profiles" / "cutters";
+  std::error_code ec;
+  if (std::filesystem::is_directory(src, ec)) return src;
+  return std::filesystem::path(COVERIT_INSTALLED_PROFILES) / "cutters";
 }
 
 CutterProfile find_cutter_profile(const std::filesystem::path& dir, std::string_view id) {

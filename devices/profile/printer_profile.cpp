@@ -77,7 +77,7 @@ PrinterProfile parse_printer_profile(std::string_view xml, const std::string& fi
   p.id = std::filesystem::path(file).stem().string();
   p.vendor = r.str("vendor");
   p.model = r.str("model");
-  r.allow_children({"bed", "extruder", "serial", "firmware", "motion", "start-gcode", "end-gcode", "materials"});
+  r.allow_children({"bed", "extruder", "serial", "usb", "firmware", "motion", "start-gcode", "end-gcode", "materials"}, {"usb"});
   auto need = [&](const char* name) {
     const XMLElement* e = root->FirstChildElement(name);
     if (!e) r.fail(std::string("missing element <") + name + ">");
@@ -111,6 +111,15 @@ PrinterProfile parse_printer_profile(std::string_view xml, const std::string& fi
       s.fail("attribute 'baud': " + std::to_string(p.serial.baud) + " is not a standard rate", s.line_of("baud"));
     p.serial.dtr_reset = s.opt_bool("dtr-reset").value_or(true);
     p.serial.boot_s = s.opt_num("boot-s", 0, 30).value_or(2);
+  }
+  for (const XMLElement* u = root->FirstChildElement("usb"); u; u = u->NextSiblingElement("usb")) {
+    Reader ur(file, u);
+    ur.allow({"vendor-id", "product-id"});
+    const auto vid = ur.opt_hex("vendor-id", 1, 0xffff);
+    if (!vid) ur.fail("missing attribute 'vendor-id'");
+    const auto pid = ur.opt_hex("product-id", 0, 0xffff);
+    if (!pid) ur.fail("missing attribute 'product-id'");
+    p.usb.push_back({static_cast<std::uint16_t>(*vid), static_cast<std::uint16_t>(*pid)});
   }
   {
     Reader f = need("firmware");
@@ -180,7 +189,11 @@ std::vector<PrinterProfile> load_printer_profiles(const std::filesystem::path& d
 
 std::filesystem::path default_printer_profile_dir() {
   if (const char* env = std::getenv("COVERIT_PROFILES"); env && *env) return std::filesystem::path(env) / "printers";
-  return std::filesystem::path(COVERIT_SOURCE_DIR) / "firmware_profiles" / "printers";
+  // The source tree's; an installed program whose source tree is gone: the installed ones.
+  const auto src = std::filesystem::path(COVERIT_SOURCE_DIR) / "firmware_profiles" / "printers";
+  std::error_code ec;
+  if (std::filesystem::is_directory(src, ec)) return src;
+  return std::filesystem::path(COVERIT_INSTALLED_PROFILES) / "printers";
 }
 
 PrinterProfile find_printer_profile(const std::filesystem::path& dir, std::string_view id) {

@@ -3,6 +3,7 @@
 // (schema: firmware_profiles/printers/README.md). Loading is as strict as the cutters'
 // (devices/profile/cutter_profile.hpp): an unknown element or attribute, a missing
 // required one, or a value out of range is a UserError "FILE:LINE:".
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -31,6 +32,13 @@ struct PrinterSerial {
   int baud = 115200;       ///< 115200 or 250000 on the listed printers
   bool dtr_reset = true;   ///< opening the port resets the controller (Arduino-style DTR)
   double boot_s = 2;       ///< after a reset, seconds until the firmware answers (s)
+};
+
+/// A USB id the printer's USB-serial chip or board answers with (for detection and the
+/// udev rules); a profile may list several (boards differ between batches).
+struct PrinterUsbId {
+  std::uint16_t vendor_id = 0;
+  std::uint16_t product_id = 0;
 };
 
 /// What the firmware is built with (Configuration.h / Configuration_adv.h).
@@ -72,6 +80,7 @@ struct PrinterProfile {
   PrinterBed bed;
   PrinterExtruder extruder;
   PrinterSerial serial;
+  std::vector<PrinterUsbId> usb;  ///< <usb vendor-id product-id/> elements (may be empty)
   PrinterFirmware firmware;
   double max_feed_mm_s = 200;  ///< fastest XY move the firmware allows (mm/s)
   std::string start_gcode;     ///< before the sliced print (PrusaSlicer placeholders kept as written)

@@ -11,6 +11,9 @@ struct SerialPortInfo {
   std::string name;         ///< /dev/ttyUSB0
   std::string description;  ///< libserialport's description
   std::optional<std::uint16_t> usb_vendor_id, usb_product_id;
+  std::string serial_number;  ///< USB serial number (empty: none, or not a USB port)
+  std::string manufacturer;   ///< USB manufacturer string (empty: unknown)
+  std::string product;        ///< USB product string (empty: unknown)
 };
 
 struct UsbDeviceInfo {
@@ -20,6 +23,7 @@ struct UsbDeviceInfo {
   std::uint16_t product_id = 0;
   std::string manufacturer;  ///< empty when the strings cannot be read (permissions)
   std::string product;
+  std::string serial_number;  ///< empty when absent or unreadable
 };
 
 /// Empty (with the reason in *error) when the ports cannot be listed.

@@ -135,6 +135,9 @@ std::vector<SerialPortInfo> list_serial_ports(std::string* error) {
         i.usb_vendor_id = static_cast<std::uint16_t>(vid);
         i.usb_product_id = static_cast<std::uint16_t>(pid);
       }
+      if (const char* v = sp_get_port_usb_serial(*p)) i.serial_number = v;
+      if (const char* v = sp_get_port_usb_manufacturer(*p)) i.manufacturer = v;
+      if (const char* v = sp_get_port_usb_product(*p)) i.product = v;
     }
     out.push_back(std::move(i));
   }

@@ -180,6 +180,7 @@ std::vector<UsbDeviceInfo> list_usb_devices(std::string* error) {
     if (libusb_open(list[i], &h) == 0) {
       d.manufacturer = string_descriptor(h, dd.iManufacturer);
       d.product = string_descriptor(h, dd.iProduct);
+      d.serial_number = string_descriptor(h, dd.iSerialNumber);
       libusb_close(h);
     }
     out.push_back(std::move(d));

@@ -7,6 +7,7 @@
   <bed shape="rectangular" width-mm="220" depth-mm="220" height-mm="250" max-temp-c="100"/>
   <extruder nozzle-mm="0.4" filament-mm="1.75" max-temp-c="260"/>
   <serial baud="115200" dtr-reset="true" boot-s="2"/>
+  <usb vendor-id="0x1a86" product-id="0x7523"/>
   <firmware flavour="marlin" command-buffer="4" rx-buffer-bytes="128" planner-blocks="16"
             advanced-ok="false" emergency-parser="false" ok-after-resend="true" keepalive-s="2"/>
   <motion max-feed-mm-s="500"/>

@@ -7,6 +7,9 @@
   <bed shape="rectangular" width-mm="220" depth-mm="220" height-mm="250" max-temp-c="110"/>
   <extruder nozzle-mm="0.4" filament-mm="1.75" max-temp-c="275"/>
   <serial baud="250000" dtr-reset="true" boot-s="1"/>
+  <usb vendor-id="0x2341" product-id="0x0042"/>
+  <usb vendor-id="0x0483" product-id="0x5740"/>
+  <usb vendor-id="0x1a86" product-id="0x7523"/>
   <firmware flavour="marlin2" command-buffer="4" rx-buffer-bytes="128" planner-blocks="16"
             advanced-ok="true" emergency-parser="true" ok-after-resend="false" keepalive-s="2">
     <capability name="AUTOREPORT_TEMP"/>

@@ -8,6 +8,7 @@
   <bed shape="rectangular" width-mm="250" depth-mm="210" height-mm="210" max-temp-c="120"/>
   <extruder nozzle-mm="0.4" filament-mm="1.75" max-temp-c="300"/>
   <serial baud="115200" dtr-reset="true" boot-s="2"/>
+  <usb vendor-id="0x2c99" product-id="0x0002"/>
   <firmware flavour="marlin" command-buffer="4" rx-buffer-bytes="128" planner-blocks="16"
             advanced-ok="false" emergency-parser="false" ok-after-resend="true" keepalive-s="2">
     <capability name="AUTOREPORT_TEMP"/>
