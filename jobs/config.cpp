@@ -34,7 +34,7 @@ DaemonConfig parse_config(const std::string& text, const std::string& file) {
   DaemonConfig c;
   auto field = [&](const char* name) -> const nlohmann::json* { return j.contains(name) ? &j[name] : nullptr; };
   const std::set<std::string> known = {"port", "bind", "data_dir", "dry_run", "sim_speed", "max_body_mb", "prepare_threads",
-                                       "cutter_profiles", "printer_profiles", "devices"};
+                                       "port_poll_ms", "cutter_profiles", "printer_profiles", "devices"};
   for (const auto& [k, v] : j.items())
     if (!known.count(k)) throw UserError(file, 0, "unknown field '" + k + "'");
   if (auto* p = field("port")) {
@@ -64,6 +64,11 @@ DaemonConfig parse_config(const std::string& text, const std::string& file) {
   if (auto* p = field("prepare_threads")) {
     if (!p->is_number_integer() || p->get<long>() < 0 || p->get<long>() > 256) throw UserError(file, 0, "field 'prepare_threads': an integer 0..256");
     c.prepare_threads = p->get<unsigned>();
+  }
+  if (auto* p = field("port_poll_ms")) {
+    if (!p->is_number() || !(p->get<double>() >= 0) || !(p->get<double>() <= 3600000))
+      throw UserError(file, 0, "field 'port_poll_ms': a number of ms 0..3600000 (0: no unplug detection)");
+    c.port_poll_ms = p->get<double>();
   }
   if (auto* p = field("cutter_profiles")) {
     if (!p->is_string()) throw UserError(file, 0, "field 'cutter_profiles': a folder name");
@@ -104,9 +109,14 @@ DaemonConfig parse_config(const std::string& text, const std::string& file) {
         if (!v["port"].is_string()) throw UserError(file, 0, where + ".port: a port (\"/dev/ttyUSB0\", \"tcp:HOST:PORT\", \"sim\")");
         d.port = v["port"].get<std::string>();
       }
+      if (v.contains("serial_number")) {
+        if (!v["serial_number"].is_string() || v["serial_number"].get<std::string>().empty())
+          throw UserError(file, 0, where + ".serial_number: the USB serial number of the device's port (a non-empty string)");
+        d.serial_number = v["serial_number"].get<std::string>();
+      }
       for (const auto& [k, x] : v.items()) {
         (void)x;
-        if (k != "profile" && k != "port") throw UserError(file, 0, where + ": unknown field '" + k + "'");
+        if (k != "profile" && k != "port" && k != "serial_number") throw UserError(file, 0, where + ": unknown field '" + k + "'");
       }
     } else {
       throw UserError(file, 0, where + ": an object {profile, port} or a string");

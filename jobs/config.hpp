@@ -7,7 +7,8 @@
 //    "sim_speed": 50,                   simulators run this many times faster than real
 //    "max_body_mb": 64,                 larger requests get 413
 //    "prepare_threads": 0,              0: one per core
-//    "devices": {"cutter-a": {"profile": "silhouette-cameo-4", "port": "/dev/ttyUSB0"},
+//    "port_poll_ms": 1000,              look for unplugged / re-plugged devices this often (0: never)
+//    "devices": {"cutter-a": {"profile": "silhouette-cameo-4", "port": "/dev/ttyUSB0", "serial_number": "X1"},
 //                "cutter-b": "sim:graphtec-ce6000-hpgl",
 //                "printer-a": {"profile": "generic-marlin2", "port": "sim"}}}
 // A device is a cutter or a printer depending on which profile folder has its profile.
@@ -23,6 +24,9 @@ struct DeviceConfig {
   std::string kind;     ///< "cutter" or "printer"
   std::string profile;  ///< profile id (firmware_profiles/cutters or printers)
   std::string port;     ///< transport spec (tty, tcp:HOST:PORT, usb, ...) or "sim"
+  /// USB serial number of the device's port (empty: none). When given, detection finds the
+  /// device by it on whatever port it is plugged into now, else by the port path.
+  std::string serial_number = {};
   bool simulated() const { return port == "sim"; }
 };
 
@@ -34,6 +38,7 @@ struct DaemonConfig {
   double sim_speed = 50;               ///< simulator speed factor (times real time), > 0
   double max_body_mb = 64;             ///< request body limit, MiB, > 0
   unsigned prepare_threads = 0;        ///< prepare pool size (0: hardware threads)
+  double port_poll_ms = 1000;          ///< device ports are looked for this often, ms (0: never; unplug not detected)
   std::filesystem::path cutter_profiles;   ///< empty: the shipped profiles
   std::filesystem::path printer_profiles;  ///< empty: the shipped profiles
   std::vector<DeviceConfig> devices;

@@ -1,6 +1,7 @@
 #include "jobs/controller.hpp"
 
 #include <algorithm>
+#include <thread>
 
 namespace coverit::jobs {
 
@@ -42,16 +43,26 @@ void Controller::recover() {
 }
 
 void Controller::start() {
-  std::lock_guard lock(mu_);
-  if (started_) return;
-  started_ = true;
-  recover();
-  for (const auto& d : devices_) {
-    store_.put_device({d.name, d.kind, d.profile, d.port, "idle", 0});
-    threads_.emplace_back([this, name = d.name] { worker(name); });
+  {
+    std::lock_guard lock(mu_);
+    if (started_) return;
+    started_ = true;
+    recover();
+    for (const auto& d : devices_) store_.put_device({d.name, d.kind, d.profile, d.port, "idle", 0});
+    try {
+      usb_ids_ = profile_usb_ids(options_.cutter_profiles, options_.printer_profiles);
+    } catch (const std::exception&) {
+      usb_ids_.clear();  // the profiles were checked when the config was read; detection by USB id is then off
+    }
   }
+  // Which devices are there before any job is taken (and jobs a previous run left
+  // interrupted by an unplug resume when their device is back).
+  if (options_.port_poll.count() > 0) poll_devices();
+  std::lock_guard lock(mu_);
+  for (const auto& d : devices_) threads_.emplace_back([this, name = d.name] { worker(name); });
   unsigned n = options_.prepare_threads ? options_.prepare_threads : std::max(1u, std::thread::hardware_concurrency());
   for (unsigned i = 0; i < n; ++i) threads_.emplace_back([this] { worker(""); });
+  if (options_.port_poll.count() > 0) threads_.emplace_back([this] { watch_ports(); });
 }
 
 void Controller::stop() {
@@ -73,7 +84,8 @@ void Controller::stop() {
 void Controller::wake() { cv_.notify_all(); }
 
 bool Controller::take_next(const std::string& device, Job& out) {
-  // Called with mu_ held.
+  // Called with mu_ held. An unplugged device takes nothing until it is back.
+  if (auto it = present_.find(device); !device.empty() && it != present_.end() && !it->second) return false;
   for (Job j : store_.queued_for(device)) {
     if (j.depends_on) {
       const auto dep = store_.get(j.depends_on);
@@ -151,7 +163,8 @@ void Controller::worker(std::string device) {
       active_on_.erase(device);
       try {
         const DeviceConfig* d = find_device(device);
-        store_.put_device({d->name, d->kind, d->profile, d->port, "idle", 0});
+        const auto pr = present_.find(device);
+        store_.put_device({d->name, d->kind, d->profile, d->port, pr != present_.end() && !pr->second ? "unplugged" : "idle", 0});
       } catch (const std::exception&) {
       }
     }
@@ -195,11 +208,31 @@ void Controller::run(Job job) {
     } catch (const std::exception&) {
     }
   };
+  {
+    std::lock_guard lock(mu_);  // a device found by its serial number: where it is now
+    if (auto it = port_now_.find(job.device); it != port_now_.end() && !it->second.empty()) ctx.device.port = it->second;
+  }
   ExecResult r;
   switch (job.kind) {
     case JobKind::Cut: r = run_cut_job(job, ctx); break;
     case JobKind::Print: r = run_print_job(job, ctx); break;
     case JobKind::Prepare: r = run_prepare_job(job, ctx); break;
+  }
+  // Unplugged mid-run: the watcher stopped the driver, or the driver failed first and the
+  // port is gone (looked for up to unplug_grace). Either way the job is interrupted, with
+  // its confirmed paths / journal kept, and resumes when the device is back.
+  bool unplugged = false;
+  if (!job.device.empty() && !control->cancelled() && !control->shutting_down() && r.state != JobState::Done) {
+    if (control->unplugged() && r.state != JobState::Done) unplugged = true;
+    else if ((r.state == JobState::Failed || r.state == JobState::Interrupted) && options_.port_poll.count() > 0 &&
+             port_gone(ctx.device, options_.unplug_grace)) {
+      unplugged = true;
+      on_unplug(job.device, "the port vanished during job " + std::to_string(job.id));
+    }
+    if (unplugged) {
+      r.error = "device " + job.device + " unplugged during the job" + (r.error.empty() ? "" : " (" + r.error + ")");
+      r.state = JobState::Interrupted;
+    }
   }
   std::lock_guard lock(mu_);
   active_.erase(job.id);
@@ -217,7 +250,15 @@ void Controller::run(Job job) {
   }
   if (is_final(j.state)) j.finished_ms = now_ms();
   j.resume = false;
+  j.interrupted_by = unplugged ? "unplug" : "";
   store_.update(j);
+  // Back already (re-plugged while the driver was stopping): resume at once.
+  if (unplugged && present_[job.device]) {
+    j.state = JobState::Queued;
+    j.resume = true;
+    j.interrupted_by.clear();
+    store_.update(j);
+  }
 }
 
 OpResult Controller::error(int http, std::string code, std::string message) const {
@@ -312,6 +353,7 @@ OpResult Controller::resume(std::int64_t id) {
   } else if (j->state == JobState::Interrupted) {
     set_state(*j, JobState::Queued);
     j->resume = j->kind != JobKind::Prepare;
+    j->interrupted_by.clear();  // queued: it runs once its device is there
     store_.update(*j);
   } else {
     return error(409, "conflict", "job " + std::to_string(id) + " is " + to_string(j->state) + ": only a paused or interrupted job resumes");
@@ -330,6 +372,7 @@ OpResult Controller::restart(std::int64_t id) {
   if (!set_state(*j, JobState::Queued))
     return error(409, "conflict", "job " + std::to_string(id) + " is " + to_string(j->state) + ": only an interrupted, failed or cancelled job restarts");
   j->resume = false;
+  j->interrupted_by.clear();
   j->progress = {};
   j->error.clear();
   j->finished_ms = 0;
@@ -350,7 +393,12 @@ std::vector<DeviceStatus> Controller::device_status() const {
     DeviceStatus s;
     s.config = d;
     s.simulated = options_.dry_run || d.simulated();
-    if (auto it = active_on_.find(d.name); it != active_on_.end()) {
+    s.port_now = d.port;
+    if (auto it = port_now_.find(d.name); it != port_now_.end() && !it->second.empty()) s.port_now = it->second;
+    if (auto pr = present_.find(d.name); pr != present_.end() && !pr->second) {
+      s.status = "unplugged";
+      if (auto a = active_on_.find(d.name); a != active_on_.end()) s.job = a->second;  // still stopping
+    } else if (auto it = active_on_.find(d.name); it != active_on_.end()) {
       s.job = it->second;
       const auto j = store_.get(s.job);
       s.status = j && j->state == JobState::Paused ? "paused" : "busy";
@@ -367,6 +415,115 @@ int Controller::max_active(const std::string& device) const {
   std::lock_guard lock(mu_);
   auto it = max_active_.find(device);
   return it == max_active_.end() ? 0 : it->second;
+}
+
+}  // namespace coverit::jobs
+
+namespace coverit::jobs {
+
+// ---- Device detection: unplug and re-plug ----
+
+bool Controller::port_gone(const DeviceConfig& d, std::chrono::milliseconds grace) const {
+  if (options_.dry_run || d.simulated()) return false;
+  const auto deadline = std::chrono::steady_clock::now() + grace;
+  for (;;) {
+    const Enumeration e = needs_enumeration(d) ? enumerate_ports() : Enumeration{};
+    if (!locate(d, e, usb_ids_).present) return true;
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+}
+
+void Controller::poll_devices() {
+  std::lock_guard poll_lock(poll_mu_);
+  bool need = false;
+  for (const auto& d : devices_) need = need || (!options_.dry_run && needs_enumeration(d));
+  const Enumeration e = need ? enumerate_ports() : Enumeration{};
+  for (const auto& d : devices_) {
+    if (options_.dry_run || d.simulated()) continue;
+    // A list that could not be made says nothing about the devices found through it.
+    if (needs_enumeration(d) && !(d.port.rfind("usb", 0) == 0 ? e.usb_error : e.serial_error).empty()) continue;
+    const Presence p = locate(d, e, usb_ids_);
+    bool known = false, was = false;
+    {
+      std::lock_guard lock(mu_);
+      const auto it = present_.find(d.name);
+      known = it != present_.end();
+      was = known && it->second;
+      if (p.present) port_now_[d.name] = p.port;
+    }
+    if (p.present && (!known || !was)) on_replug(d.name);
+    else if (!p.present && (!known || was)) on_unplug(d.name, p.why);
+  }
+}
+
+void Controller::watch_ports() {
+  std::unique_lock lock(mu_);
+  while (!stopping_) {
+    cv_.wait_for(lock, options_.port_poll, [this] { return stopping_; });
+    if (stopping_) break;
+    lock.unlock();
+    try {
+      poll_devices();
+    } catch (const std::exception&) {
+      // the store is busy: the next poll tries again
+    }
+    lock.lock();
+  }
+}
+
+void Controller::on_unplug(const std::string& device, const std::string& why) {
+  std::shared_ptr<RunControl> control;
+  {
+    std::lock_guard lock(mu_);
+    const auto was = present_.find(device);
+    const bool known_gone = was != present_.end() && !was->second;  // the watcher and a failing run may both see it
+    present_[device] = false;
+    if (auto it = active_on_.find(device); it != active_on_.end())
+      if (auto a = active_.find(it->second); a != active_.end()) control = a->second;
+    const DeviceConfig* d = find_device(device);
+    if (!known_gone) try {
+      store_.put_device({d->name, d->kind, d->profile, d->port, "unplugged", 0});
+      store_.add_event(0, "device", {{"device", device}, {"status", "unplugged"}, {"why", why}});
+    } catch (const std::exception&) {
+    }
+  }
+  if (control) control->unplug();  // the driver stops within a second; run() records "interrupted"
+}
+
+void Controller::on_replug(const std::string& device) {
+  {
+    std::lock_guard lock(mu_);
+    present_[device] = true;
+    const DeviceConfig* d = find_device(device);
+    try {
+      store_.put_device({d->name, d->kind, d->profile, d->port, active_on_.count(device) ? "busy" : "idle", 0});
+      store_.add_event(0, "device", {{"device", device}, {"status", "present"}, {"port", port_now_[device]}});
+      // Jobs an unplug interrupted continue where they stopped.
+      for (Job j : store_.list_in_state(JobState::Interrupted)) {
+        if (j.device != device || j.interrupted_by != "unplug") continue;
+        j.state = JobState::Queued;
+        j.resume = true;
+        j.interrupted_by.clear();
+        store_.update(j);
+      }
+    } catch (const std::exception&) {
+    }
+  }
+  wake();
+}
+
+nlohmann::json Controller::ports_json() const {
+  const Enumeration e = enumerate_ports();
+  nlohmann::json ports = nlohmann::json::array(), devs = nlohmann::json::array();
+  for (const auto& p : detect_ports(e, devices_, usb_ids_)) ports.push_back(to_json(p));
+  for (const auto& d : devices_) {
+    const bool sim = options_.dry_run || d.simulated();
+    const Presence p = sim ? Presence{} : locate(d, e, usb_ids_);
+    devs.push_back({{"name", d.name}, {"profile", d.profile}, {"port", d.port}, {"serial_number", d.serial_number}, {"simulated", sim},
+                    {"present", p.present}, {"port_now", p.present ? p.port : ""}, {"why", p.why}});
+  }
+  return {{"ports", ports}, {"devices", devs}, {"serial_error", e.serial_error}, {"usb_error", e.usb_error}};
 }
 
 }  // namespace coverit::jobs

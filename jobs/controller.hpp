@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "jobs/config.hpp"
+#include "jobs/detect.hpp"
 #include "jobs/execute.hpp"
 #include "jobs/job.hpp"
 #include "jobs/spool.hpp"
@@ -29,6 +30,13 @@ struct ControllerOptions {
   std::filesystem::path cutter_profiles;   ///< empty: the shipped ones
   std::filesystem::path printer_profiles;  ///< empty: the shipped ones
   std::chrono::milliseconds idle_wait{500};  ///< an idle worker re-reads its queue at least this often (ms)
+  /// The configured devices' ports are looked for this often (ms); a port that vanishes
+  /// makes its device "unplugged" (its job interrupted), its return makes it idle again
+  /// (and resumes that job). 0: never looked for (every device counts as present).
+  std::chrono::milliseconds port_poll{1000};
+  /// When a device job fails, the controller looks for its port for up to this long (ms)
+  /// before calling it a failure: a vanished port makes it an interrupted (resumable) job.
+  std::chrono::milliseconds unplug_grace{1500};
 };
 
 /// The outcome of a user operation: http 200 with the job, or an error code and message.
@@ -43,7 +51,8 @@ struct OpResult {
 struct DeviceStatus {
   DeviceConfig config;
   bool simulated = false;
-  std::string status;        ///< "idle", "busy", "paused"
+  std::string status;        ///< "idle", "busy", "paused", "unplugged"
+  std::string port_now;      ///< where it is now (the serial number's port; else the configured port)
   std::int64_t job = 0;      ///< the active job (0: none)
   std::size_t queued = 0;
 };
@@ -78,12 +87,22 @@ public:
   std::vector<DeviceStatus> device_status() const;
   /// The most jobs ever active at once on a device (1 when it ran anything).
   int max_active(const std::string& device) const;
+  /// Looks for every configured device's port now (what the poll thread does every
+  /// port_poll): an unplug or a re-plug is handled before this returns.
+  void poll_devices();
+  /// The detected serial ports and USB devices, their profiles and configured device
+  /// (GET /api/v1/ports), plus each configured device's presence.
+  nlohmann::json ports_json() const;
 
 private:
   void worker(std::string device);
   bool take_next(const std::string& device, Job& out);
   void run(Job job);
   void recover();
+  void watch_ports();
+  void on_unplug(const std::string& device, const std::string& why);
+  void on_replug(const std::string& device);
+  bool port_gone(const DeviceConfig& d, std::chrono::milliseconds grace) const;
   void wake();
   OpResult error(int http, std::string code, std::string message) const;
 
@@ -97,6 +116,10 @@ private:
   std::map<std::string, std::int64_t> active_on_;  // device → job
   std::map<std::string, int> active_count_, max_active_;
   std::vector<std::thread> threads_;
+  std::vector<ProfileUsbId> usb_ids_;          // of the shipped (or configured) profiles
+  std::map<std::string, bool> present_;        // device → its port is there (absent: not looked for yet)
+  std::map<std::string, std::string> port_now_;  // device → where it is now
+  std::mutex poll_mu_;                         // one poll at a time
   bool stopping_ = false;
   bool started_ = false;
 };

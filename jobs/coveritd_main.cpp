@@ -50,6 +50,7 @@ int run_daemon(const Args& a) {
   co.dry_run = c.dry_run;
   co.sim_speed = c.sim_speed;
   co.prepare_threads = c.prepare_threads;
+  co.port_poll = std::chrono::milliseconds(static_cast<long long>(c.port_poll_ms));
   co.cutter_profiles = c.cutter_profiles;
   co.printer_profiles = c.printer_profiles;
   Controller controller(store, spool, c.devices, co);

@@ -40,13 +40,20 @@ public:
     cut.resume();
     print.resume();
   }
+  /// Stop because the device's port vanished: the job ends interrupted (resumable).
+  void unplug() {
+    unplugged_ = true;
+    cut.cancel();
+    print.cancel();
+  }
   bool cancelled() const { return cancelled_; }
   bool shutting_down() const { return shutdown_; }
+  bool unplugged() const { return unplugged_; }
   devices::JobControl cut;
   devices::PrintControl print;
 
 private:
-  std::atomic<bool> cancelled_{false}, shutdown_{false};
+  std::atomic<bool> cancelled_{false}, shutdown_{false}, unplugged_{false};
 };
 
 struct ExecContext {

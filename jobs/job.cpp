@@ -76,6 +76,7 @@ nlohmann::json to_json(const Job& j) {
           {"error", j.error},
           {"artifacts", arts},
           {"resume", j.resume},
+          {"interrupted_by", j.interrupted_by},
           {"runs", j.runs},
           {"created_ms", j.created_ms},
           {"started_ms", j.started_ms},
@@ -109,6 +110,7 @@ Job job_from_json(const nlohmann::json& j) {
     for (const auto& a : j.at("artifacts")) r.artifacts.push_back(artifact_from_json(a));
     r.resume = j.at("resume").get<bool>();
     r.runs = j.at("runs").get<int>();
+    r.interrupted_by = j.value("interrupted_by", std::string());  // absent in records of older builds
     r.created_ms = j.at("created_ms").get<std::int64_t>();
     r.started_ms = j.at("started_ms").get<std::int64_t>();
     r.finished_ms = j.at("finished_ms").get<std::int64_t>();

@@ -62,6 +62,9 @@ struct Job {
   std::string error;              ///< why it failed or was interrupted
   std::vector<Artifact> artifacts;
   bool resume = false;            ///< next run continues from progress (journal / next path)
+  /// Why it is interrupted: "unplug" (its device's port vanished mid-run: it is queued to
+  /// resume on its own when the device is back), "" otherwise (daemon stopped or crashed).
+  std::string interrupted_by;
   int runs = 0;                   ///< how many times a worker started it
   std::int64_t created_ms = 0, started_ms = 0, finished_ms = 0, updated_ms = 0;  ///< Unix ms (0: not yet)
 };

@@ -10,6 +10,7 @@
 #include <arpa/inet.h>
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <limits>
 #include <stdexcept>
 
@@ -20,21 +21,25 @@ SimServer::SimServer(const CutterProfile& profile, SimOptions options)
 
 std::unique_ptr<SimServer> SimServer::on_pty(const CutterProfile& profile, SimOptions options) {
   std::unique_ptr<SimServer> s(new SimServer(profile, options));
-  s->master_ = ::posix_openpt(O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
-  if (s->master_ < 0 || ::grantpt(s->master_) != 0 || ::unlockpt(s->master_) != 0)
-    throw std::runtime_error(std::string("cannot make a pseudo-terminal: ") + std::strerror(errno));
-  char name[128];
-  if (::ptsname_r(s->master_, name, sizeof name) != 0) throw std::runtime_error("ptsname failed");
-  s->path_ = name;
-  s->slave_keep_ = ::open(name, O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
-  if (s->slave_keep_ >= 0) {
-    termios t{};
-    ::tcgetattr(s->slave_keep_, &t);
-    ::cfmakeraw(&t);
-    ::tcsetattr(s->slave_keep_, TCSANOW, &t);
-  }
+  s->open_pty();
   s->thread_ = std::thread([p = s.get()] { p->run(); });
   return s;
+}
+
+void SimServer::open_pty() {
+  master_ = ::posix_openpt(O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+  if (master_ < 0 || ::grantpt(master_) != 0 || ::unlockpt(master_) != 0)
+    throw std::runtime_error(std::string("cannot make a pseudo-terminal: ") + std::strerror(errno));
+  char name[128];
+  if (::ptsname_r(master_, name, sizeof name) != 0) throw std::runtime_error("ptsname failed");
+  path_ = name;
+  slave_keep_ = ::open(name, O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+  if (slave_keep_ >= 0) {
+    termios t{};
+    ::tcgetattr(slave_keep_, &t);
+    ::cfmakeraw(&t);
+    ::tcsetattr(slave_keep_, TCSANOW, &t);
+  }
 }
 
 std::unique_ptr<SimServer> SimServer::on_tcp(const CutterProfile& profile, SimOptions options, int port) {
@@ -157,6 +162,42 @@ void SimServer::serve_fd(int fd, bool is_socket) {
       else if (w < 0 && errno != EAGAIN && is_socket) return;
     }
   }
+}
+
+// ---- Unplug and re-plug (pty only) ----
+
+void SimServer::link_at(const std::string& link) {
+  if (listen_ >= 0) throw std::runtime_error("link_at: a TCP simulator has no device node");
+  std::error_code ec;
+  std::filesystem::remove(link, ec);
+  std::filesystem::create_symlink(path_, link, ec);
+  if (ec) throw std::runtime_error("cannot link " + link + " to " + path_ + ": " + ec.message());
+  link_ = link;
+}
+
+void SimServer::unplug() {
+  if (listen_ >= 0) throw std::runtime_error("unplug: only a pty simulator unplugs");
+  std::error_code ec;
+  if (!link_.empty()) std::filesystem::remove(link_, ec);  // the node goes first, as udev removes it
+  stop();
+  std::lock_guard lock(mu_);
+  for (int* fd : {&master_, &slave_keep_}) {
+    if (*fd >= 0) ::close(*fd);
+    *fd = -1;
+  }
+}
+
+void SimServer::replug() {
+  if (listen_ >= 0) throw std::runtime_error("replug: only a pty simulator unplugs");
+  if (master_ >= 0) return;  // plugged in already
+  {
+    std::lock_guard lock(mu_);
+    device_ = std::make_unique<SimDevice>(profile_, options_);  // the cutter's input buffer is gone
+  }
+  open_pty();
+  if (!link_.empty()) link_at(link_);
+  stop_ = false;
+  thread_ = std::thread([this] { run(); });
 }
 
 }  // namespace coverit::simulators

@@ -34,10 +34,23 @@ public:
   /// Starts a fresh device (new recording and stats), same options.
   void reset();
 
+  // Unplug and re-plug (pty only), for the daemon's detection tests. A real USB-serial
+  // cutter unplugged loses its port node; plugged in again it gets a new one that udev
+  // links at the same name. So: link_at() makes a symlink to the pty; unplug() removes the
+  // link, then closes the pty (the host sees a hang-up; stats and recording stay
+  // readable); replug() opens a new pty with a fresh device and points the link at it.
+  /// Throws std::runtime_error when the link cannot be made (or on a TCP server).
+  void link_at(const std::string& link);
+  void unplug();
+  /// Throws std::runtime_error when no pty can be made.
+  void replug();
+  bool plugged() const { return master_ >= 0; }
+
 private:
   SimServer(const CutterProfile& profile, SimOptions options);
   void run();
   void serve_fd(int fd, bool is_socket);
+  void open_pty();  // master_, slave_keep_, path_
   CutterProfile profile_;
   SimOptions options_;
   mutable std::mutex mu_;
@@ -46,6 +59,7 @@ private:
   int slave_keep_ = -1;  // held open so the pty survives clients coming and going
   int listen_ = -1;
   std::string path_;
+  std::string link_;  // link_at(): a symlink to path_ kept across re-plugs
   int port_ = 0;
   std::atomic<bool> stop_{false};
   std::thread thread_;
