@@ -41,5 +41,5 @@ done
 kill "$daemon" 2>/dev/null || true
 wait "$daemon" 2>/dev/null || true
 trap - EXIT
-echo "demo: machine jobs in $run: job-1 (prepare: layout.svg, print.stl), job-2 (cut: recording.json of the simulated cutter), job-3 (print: moves.json of the simulated printer)"
+echo "demo: machine jobs in $run: job-1 (prepare: layout.svg, print.stl), job-2 (cut: recording.json of the simulated cutter), job-3 (print: print.gcode sliced from print.stl, moves.json of the simulated printer)"
 exit "$status"
