@@ -1,6 +1,7 @@
 #pragma once
 // Every coverit subcommand: one file in cli/commands/ each, registered here.
 #include <CLI/CLI.hpp>
+#include <functional>
 
 #include "cli/cli_common.hpp"
 
@@ -23,6 +24,9 @@ void register_slice(CLI::App& app, GlobalOptions& g);
 void register_print(CLI::App& app, GlobalOptions& g);
 /// send, jobs, watch, cancel, pause, resume, restart: clients of coveritd.
 void register_daemon_client(CLI::App& app, GlobalOptions& g);
+/// `coverit devices --daemon`: adds the daemon connection options (--data-dir, --port,
+/// --host, --token-file, --timeout) to `sub`; the function lists the daemon's devices.
+std::function<void(bool json)> add_daemon_devices_options(CLI::App& sub);
 
 /// Adds every subcommand, in the order --help lists them.
 inline void register_commands(CLI::App& app, GlobalOptions& g) {

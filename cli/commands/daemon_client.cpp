@@ -272,7 +272,39 @@ void add_client_command(CLI::App& app, const std::string& op, const std::string&
   });
 }
 
+int run_daemon_devices(const DaemonArgs& d, bool json) {
+  const auto j = expect_ok(jobs::http_request(d.options(), "GET", "/api/v1/devices"));
+  if (json) {
+    std::cout << j.dump(2) << "\n";
+    return kOk;
+  }
+  std::printf("%-14s %-8s %-10s %-24s %-22s %5s %6s\n", "device", "kind", "status", "profile", "port", "job", "queued");
+  for (const auto& dev : j["devices"]) {
+    std::string port = dev["port"].get<std::string>();
+    if (dev.value("simulated", false) && port != "sim") port += " (sim)";
+    if (dev.contains("port_now") && dev["port_now"].is_string() && dev["port_now"] != dev["port"] && !dev["port_now"].get<std::string>().empty())
+      port += " -> " + dev["port_now"].get<std::string>();
+    const auto job = dev["job"].get<std::int64_t>();
+    std::printf("%-14s %-8s %-10s %-24s %-22s %5s %6zu\n", dev["name"].get<std::string>().c_str(), dev["kind"].get<std::string>().c_str(),
+                dev["status"].get<std::string>().c_str(), dev["profile"].get<std::string>().c_str(), port.c_str(),
+                job ? std::to_string(job).c_str() : "-", dev["queued"].get<std::size_t>());
+  }
+  return kOk;
+}
+
 }  // namespace
+
+std::function<void(bool json)> add_daemon_devices_options(CLI::App& sub) {
+  auto a = std::make_shared<DaemonArgs>();
+  a->add_to(sub);
+  return [a](bool json) {
+    try {
+      run_daemon_devices(*a, json);
+    } catch (const Failure& f) {
+      throw CLI::RuntimeError(f.code);
+    }
+  };
+}
 
 void register_daemon_client(CLI::App& app, GlobalOptions&) {
   {

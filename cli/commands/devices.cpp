@@ -1,10 +1,12 @@
-// coverit devices [--json]: serial ports and USB devices, matched to cutter profiles.
+// coverit devices [--json]: serial ports and USB devices, matched to the cutter and printer profiles;
+// coverit devices --daemon [--json]: the devices coveritd runs and their status.
 #include <iostream>
 #include <nlohmann/json.hpp>
 
 #include "cli/commands/commands.hpp"
 #include "devices/profile/cutter_profile.hpp"
 #include "devices/transport/enumerate.hpp"
+#include "jobs/detect.hpp"
 
 namespace coverit::cli {
 namespace {
@@ -20,37 +22,28 @@ std::string hex4(unsigned v) {
   return b;
 }
 
-std::vector<std::string> matches(const std::vector<devices::CutterProfile>& ps, std::uint16_t vid, std::uint16_t pid, const std::string& product) {
-  std::vector<std::string> out;
-  for (const auto& p : ps) {
-    if (!p.usb || p.usb->vendor_id != vid) continue;
-    if (p.usb->product_id ? *p.usb->product_id == pid : (!product.empty() && product.find(p.usb->product_match) != std::string::npos))
-      out.push_back(p.id);
-  }
-  return out;
-}
-
 void run_devices(const DevicesArgs& a) {
-  const auto dir = a.profiles.empty() ? devices::default_cutter_profile_dir() : std::filesystem::path(a.profiles);
-  const auto profiles = devices::load_cutter_profiles(dir);
+  // The USB ids of the cutter profiles (--profiles or the shipped ones) and the shipped printers.
+  const auto ids = jobs::profile_usb_ids(a.profiles.empty() ? devices::default_cutter_profile_dir() : std::filesystem::path(a.profiles));
+  auto matches = [&](std::uint16_t vid, std::uint16_t pid, const std::string& product) { return jobs::match_profiles(ids, vid, pid, product); };
   std::string serr, uerr;
   const auto ports = devices::list_serial_ports(&serr);
   const auto usb = devices::list_usb_devices(&uerr);
   nlohmann::json j;
   j["serial"] = nlohmann::json::array();
   for (const auto& p : ports) {
-    nlohmann::json e{{"port", p.name}, {"description", p.description}};
+    nlohmann::json e{{"port", p.name}, {"description", p.description}, {"serial_number", p.serial_number}};
     if (p.usb_vendor_id) {
       e["usb_id"] = hex4(*p.usb_vendor_id) + ":" + hex4(*p.usb_product_id);
-      e["profiles"] = matches(profiles, *p.usb_vendor_id, *p.usb_product_id, p.description);
+      e["profiles"] = matches(*p.usb_vendor_id, *p.usb_product_id, p.product.empty() ? p.description : p.product);
     }
     j["serial"].push_back(e);
   }
   j["usb"] = nlohmann::json::array();
   for (const auto& d : usb) {
     j["usb"].push_back({{"bus", d.bus}, {"address", d.address}, {"usb_id", hex4(d.vendor_id) + ":" + hex4(d.product_id)},
-                        {"manufacturer", d.manufacturer}, {"product", d.product},
-                        {"profiles", matches(profiles, d.vendor_id, d.product_id, d.product)}});
+                        {"manufacturer", d.manufacturer}, {"product", d.product}, {"serial_number", d.serial_number},
+                        {"profiles", matches(d.vendor_id, d.product_id, d.product)}});
   }
   if (!serr.empty()) j["serial_error"] = serr;
   if (!uerr.empty()) j["usb_error"] = uerr;
@@ -79,10 +72,16 @@ void run_devices(const DevicesArgs& a) {
 
 void register_devices(CLI::App& app, GlobalOptions&) {
   auto args = std::make_shared<DevicesArgs>();
-  CLI::App* sub = app.add_subcommand("devices", "List serial ports and USB devices and the cutter profiles they match");
+  CLI::App* sub = app.add_subcommand("devices", "List serial ports and USB devices and the cutter and printer profiles they match (--daemon: coveritd's devices)");
   sub->add_flag("--json", args->json, "Print one JSON object");
   sub->add_option("--profiles", args->profiles, "Folder of cutter profiles");
-  sub->callback([args] { run_devices(*args); });
+  auto daemon = std::make_shared<bool>(false);
+  sub->add_flag("--daemon", *daemon, "List coveritd's configured devices: status (idle, busy, paused, unplugged), port, profile, job, queued");
+  auto run_daemon = add_daemon_devices_options(*sub);
+  sub->callback([args, daemon, run_daemon] {
+    if (*daemon) run_daemon(args->json);
+    else run_devices(*args);
+  });
 }
 
 }  // namespace coverit::cli

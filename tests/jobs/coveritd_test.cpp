@@ -143,6 +143,34 @@ TEST(Coveritd, CoveritClientSendWatchJobsAndExitCodes) {
     EXPECT_FALSE(rec.is_discarded());
     EXPECT_GT(std::filesystem::file_size(dir / "got" / "recording.json"), 10u);
   }
+  // The daemon's devices, as a table and as JSON.
+  const auto dv = test::run_bin("coverit", "devices --daemon" + dd);
+  ASSERT_EQ(dv.exit_code, 0) << dv.err;
+  for (const char* name : {"cut-a", "cut-b", "print-a", "print-b", "silhouette-cameo-4", "idle"})
+    EXPECT_NE(dv.out.find(name), std::string::npos) << name << "\n" << dv.out;
+  const auto dj = test::run_bin("coverit", "devices --daemon --json" + dd);
+  ASSERT_EQ(dj.exit_code, 0) << dj.err;
+  const json djs = json::parse(dj.out, nullptr, false);
+  ASSERT_FALSE(djs.is_discarded()) << dj.out;
+  ASSERT_EQ(djs["devices"].size(), 4u);
+  EXPECT_EQ(djs["devices"][0]["status"], "idle");
+  EXPECT_EQ(test::run_bin("coverit", "devices --daemon --data-dir " + (dir / "nowhere").string()).exit_code, 1);  // no token
+  // A print job keeps the G-code it streamed as print.gcode, fetched with the moves.
+  const std::string gcode = test::layered_gcode(2, 8);
+  std::ofstream(dir / "part.gcode") << gcode;
+  const auto sp = test::run_bin("coverit", "send " + (dir / "part.gcode").string() + " --device print-a --json" + dd);
+  ASSERT_EQ(sp.exit_code, 0) << sp.err;
+  const auto pid = json::parse(sp.out)["jobs"][0].get<std::int64_t>();
+  EXPECT_EQ(test::run_bin("coverit", "watch " + std::to_string(pid) + dd).exit_code, 0);
+  const auto pa = test::run_bin("coverit", "artifacts " + std::to_string(pid) + " --out " + (dir / "gotp").string() + dd);
+  ASSERT_EQ(pa.exit_code, 0) << pa.err;
+  {
+    std::ifstream in(dir / "gotp" / "print.gcode");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    EXPECT_EQ(ss.str(), gcode) << pa.out;
+    EXPECT_TRUE(std::filesystem::exists(dir / "gotp" / "moves.json")) << pa.out;
+  }
   EXPECT_EQ(test::run_bin("coverit", "artifacts 999 --out " + (dir / "got2").string() + dd).exit_code, 1);
   EXPECT_EQ(test::run_bin("coverit", "cancel 999" + dd).exit_code, 1);      // no such job: refused
   EXPECT_EQ(test::run_bin("coverit", "resume " + std::to_string(id) + dd).exit_code, 1);  // done: conflict
