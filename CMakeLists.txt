@@ -22,6 +22,10 @@ set(COVERIT_SANITIZE "" CACHE STRING "Sanitizers for a checking build, e.g. addr
 set(COVERIT_DATA_DIR "${CMAKE_SOURCE_DIR}/data" CACHE PATH "Folder with the fetched test meshes")
 
 include(cmake/CoveritTarget.cmake)
+include(GNUInstallDirs)
+# Where `cmake --install` puts the profiles; the programs read them from there when the
+# source tree they were built from is gone (COVERIT_PROFILES overrides both).
+set(COVERIT_INSTALLED_PROFILES "${CMAKE_INSTALL_FULL_DATADIR}/coverit/firmware_profiles")
 
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
@@ -36,6 +40,7 @@ add_subdirectory(devices)
 add_subdirectory(jobs)
 add_subdirectory(simulators)
 add_subdirectory(cli)
+add_subdirectory(dist)
 
 if(COVERIT_BUILD_TESTS)
   enable_testing()

@@ -281,7 +281,7 @@ int run_daemon_devices(const DaemonArgs& d, bool json) {
   std::printf("%-14s %-8s %-10s %-24s %-22s %5s %6s\n", "device", "kind", "status", "profile", "port", "job", "queued");
   for (const auto& dev : j["devices"]) {
     std::string port = dev["port"].get<std::string>();
-    if (dev.value("simulated", false) && port != "sim") port += " (sim)";
+    if (dev["simulated"] == true && port != "sim") port += " (sim)";
     if (dev.contains("port_now") && dev["port_now"].is_string() && dev["port_now"] != dev["port"] && !dev["port_now"].get<std::string>().empty())
       port += " -> " + dev["port_now"].get<std::string>();
     const auto job = dev["job"].get<std::int64_t>();
