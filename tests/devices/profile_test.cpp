@@ -167,6 +167,15 @@ TEST(PrinterProfiles, FactsOfTheListedPrinters) {
   EXPECT_FALSE(m2.firmware.ok_after_resend);
   EXPECT_NE(std::find(m2.firmware.capabilities.begin(), m2.firmware.capabilities.end(), "AUTOREPORT_TEMP"), m2.firmware.capabilities.end());
   EXPECT_NE(m2.start_gcode.find("G28\n"), std::string::npos);  // indentation trimmed, one command a line
+  // USB ids (detection, udev rules): Prusa Research's Einsy board, the Ender's CH340, and
+  // several boards for the generic Marlin 2 profile.
+  ASSERT_EQ(mk3s.usb.size(), 1u);
+  EXPECT_EQ(mk3s.usb[0].vendor_id, 0x2c99);
+  EXPECT_EQ(mk3s.usb[0].product_id, 0x0002);
+  ASSERT_EQ(ender.usb.size(), 1u);
+  EXPECT_EQ(ender.usb[0].vendor_id, 0x1a86);
+  EXPECT_EQ(ender.usb[0].product_id, 0x7523);
+  EXPECT_GE(m2.usb.size(), 2u);
 }
 
 TEST(PrinterProfiles, UnknownIdListsTheKnownOnes) {
