@@ -250,8 +250,12 @@ ExecResult run_print_job(const Job& job, const ExecContext& ctx) {
       port = server->path();
     }
     LineSettings ls;
-    ls.baud = (port.rfind("/dev/pts/", 0) == 0) ? 115200 : profile.serial.baud;
-    auto transport = port.rfind("/dev/pts/", 0) == 0 ? make_termios_transport(port, ls) : make_serialport_transport(port, ls);
+    // A pseudo-terminal (a simulator, also behind a symlink) through termios; a real port
+    // through libserialport.
+    std::error_code pty_ec;
+    const bool pty = port.rfind("/dev/pts/", 0) == 0 || fs::canonical(port, pty_ec).string().rfind("/dev/pts/", 0) == 0;
+    ls.baud = pty ? 115200 : profile.serial.baud;
+    auto transport = pty ? make_termios_transport(port, ls) : make_serialport_transport(port, ls);
     const IoStatus open = transport->open(deadline_in(std::chrono::seconds(5)));
     if (!open.ok()) return with_kept(failed(ctx.device.name + ": " + transport->describe() + ": " + open.message, prog));
     MarlinOptions mo;

@@ -37,7 +37,7 @@ struct DeviceRow {
   std::string kind;    ///< "cutter" or "printer"
   std::string profile;
   std::string port;    ///< as configured ("sim" for a simulator)
-  std::string status;  ///< "idle", "busy", "error", "disconnected"
+  std::string status;  ///< "idle", "busy", "unplugged"
   std::int64_t updated_ms = 0;
 };
 

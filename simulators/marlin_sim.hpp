@@ -118,6 +118,15 @@ public:
 
   const std::string& path() const { return path_; }
   void stop();
+
+  // Unplug and re-plug, for the daemon's detection tests (as SimServer's): link_at()
+  // makes a symlink to the pty; unplug() removes it and closes the pty (the host is hung
+  // up; the sim stays readable through with()); replug() opens a new pty with a freshly
+  // booted printer behind the same link. Throw std::runtime_error when they cannot.
+  void link_at(const std::string& link);
+  void unplug();
+  void replug();
+
   /// Runs f(sim) under the server's lock (to read the recording or stats).
   template <class F>
   auto with(F&& f) const {
@@ -128,6 +137,10 @@ public:
 private:
   MarlinSimServer(const devices::PrinterProfile& profile, MarlinSimOptions options);
   void run();
+  void open_pty();  // master_, path_
+  devices::PrinterProfile profile_;  // for replug()
+  MarlinSimOptions options_;
+  std::string link_;
   mutable std::mutex mu_;
   std::unique_ptr<MarlinSim> sim_;
   int master_ = -1;

@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <csignal>
 #include <cstring>
+#include <filesystem>
 #include <iostream>
 #include <stdexcept>
 
@@ -15,16 +16,22 @@
 namespace coverit::simulators {
 
 MarlinSimServer::MarlinSimServer(const devices::PrinterProfile& profile, MarlinSimOptions options)
-    : sim_(std::make_unique<MarlinSim>(profile, options)) {}
+    : profile_(profile), options_(options), sim_(std::make_unique<MarlinSim>(profile, options)) {}
 
 std::unique_ptr<MarlinSimServer> MarlinSimServer::on_pty(const devices::PrinterProfile& profile, MarlinSimOptions options) {
   std::unique_ptr<MarlinSimServer> s(new MarlinSimServer(profile, options));
-  s->master_ = ::posix_openpt(O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
-  if (s->master_ < 0 || ::grantpt(s->master_) != 0 || ::unlockpt(s->master_) != 0)
+  s->open_pty();
+  s->thread_ = std::thread([p = s.get()] { p->run(); });
+  return s;
+}
+
+void MarlinSimServer::open_pty() {
+  master_ = ::posix_openpt(O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+  if (master_ < 0 || ::grantpt(master_) != 0 || ::unlockpt(master_) != 0)
     throw std::runtime_error(std::string("cannot make a pseudo-terminal: ") + std::strerror(errno));
   char name[128];
-  if (::ptsname_r(s->master_, name, sizeof name) != 0) throw std::runtime_error("ptsname failed");
-  s->path_ = name;
+  if (::ptsname_r(master_, name, sizeof name) != 0) throw std::runtime_error("ptsname failed");
+  path_ = name;
   // Raw mode once (it stays with the pty while the master is open), then close the slave
   // so that a client opening it is seen (the master stops reporting POLLHUP).
   const int slave = ::open(name, O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
@@ -34,8 +41,6 @@ std::unique_ptr<MarlinSimServer> MarlinSimServer::on_pty(const devices::PrinterP
   ::cfmakeraw(&t);
   ::tcsetattr(slave, TCSANOW, &t);
   ::close(slave);
-  s->thread_ = std::thread([p = s.get()] { p->run(); });
-  return s;
 }
 
 MarlinSimServer::~MarlinSimServer() {
@@ -94,6 +99,37 @@ void MarlinSimServer::run() {
       if (w > 0) out.erase(0, static_cast<std::size_t>(w));
     }
   }
+}
+
+// ---- Unplug and re-plug ----
+
+void MarlinSimServer::link_at(const std::string& link) {
+  std::error_code ec;
+  std::filesystem::remove(link, ec);
+  std::filesystem::create_symlink(path_, link, ec);
+  if (ec) throw std::runtime_error("cannot link " + link + " to " + path_ + ": " + ec.message());
+  link_ = link;
+}
+
+void MarlinSimServer::unplug() {
+  std::error_code ec;
+  if (!link_.empty()) std::filesystem::remove(link_, ec);  // the node goes first, as udev removes it
+  stop();
+  std::lock_guard lock(mu_);
+  if (master_ >= 0) ::close(master_);
+  master_ = -1;
+}
+
+void MarlinSimServer::replug() {
+  if (master_ >= 0) return;  // plugged in already
+  {
+    std::lock_guard lock(mu_);
+    sim_ = std::make_unique<MarlinSim>(profile_, options_);  // powered through USB: it reboots
+  }
+  open_pty();
+  if (!link_.empty()) link_at(link_);
+  stop_ = false;
+  thread_ = std::thread([this] { run(); });
 }
 
 int run_marlin_sim_command(const devices::PrinterProfile& profile, MarlinSimOptions options, double seconds,

@@ -206,9 +206,14 @@ int run_watch(const DaemonArgs& d, std::int64_t id, double max_s) {
               << std::string(static_cast<std::size_t>(std::max(0, std::min(w, n))), '#') << std::string(static_cast<std::size_t>(w - std::max(0, std::min(w, n))), '.')
               << "] " << static_cast<int>(f * 100) << "% " << progress_text(j) << " ETA " << eta << "   " << std::flush;
   };
-  auto final_state = [](const std::string& s) { return s == "done" || s == "failed" || s == "cancelled" || s == "interrupted"; };
+  // A job an unplug interrupted resumes by itself when its device is back: keep watching.
+  auto final_job = [](const nlohmann::json& j) {
+    const std::string s = j["state"];
+    if (s == "interrupted") return !(j.contains("interrupted_by") && j["interrupted_by"] == "unplug");
+    return s == "done" || s == "failed" || s == "cancelled";
+  };
   show(job);
-  if (!final_state(job["state"])) {
+  if (!final_job(job)) {
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<long long>(max_s * 1000));
     jobs::ClientOptions so = o;
     so.timeout = std::chrono::milliseconds(static_cast<long long>(max_s * 1000));
@@ -216,7 +221,7 @@ int run_watch(const DaemonArgs& d, std::int64_t id, double max_s) {
       const auto cur = jobs::http_request(o, "GET", path);
       if (cur.status == 200) job = cur.json();
       show(job);
-      return !final_state(job["state"]);
+      return !final_job(job);
     });
     if (r.status != 200) expect_ok(r);
     job = expect_ok(jobs::http_request(o, "GET", path));

@@ -2,7 +2,9 @@
 // behind a symlink (as udev names a real USB-serial cutter) is unplugged mid-cut: the job
 // becomes interrupted (its confirmed paths kept) and the device "unplugged"; plugged in
 // again, the device is idle and the job resumes by itself and finishes, re-cutting no
-// confirmed path. A device whose port is missing at start takes no job until it appears.
+// confirmed path; a printer unplugged mid-print resumes from its journal's layer and
+// prints no earlier layer again. A device whose port is missing at start takes no job
+// until it appears.
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
@@ -11,8 +13,11 @@
 #include <iostream>
 #include <thread>
 
+#include "devices/driver/print_journal.hpp"
 #include "devices/profile/cutter_profile.hpp"
+#include "devices/profile/printer_profile.hpp"
 #include "jobs/controller.hpp"
+#include "simulators/marlin_sim.hpp"
 #include "simulators/sim_server.hpp"
 #include "tests/jobs/fixtures.hpp"
 #include "tests/support/test_support.hpp"
@@ -203,4 +208,68 @@ TEST(Replug, UserResumeWhileUnpluggedWaitsForTheDevice) {
   ASSERT_TRUE(wait_until([&] { return is_final(store.get(j.id)->state); }));
   c.stop();
   EXPECT_EQ(store.get(j.id)->state, JobState::Done) << store.get(j.id)->error;
+}
+
+TEST(Replug, PrinterUnpluggedMidPrintResumesFromItsJournalLayer) {
+  const auto dir = test::temp_dir();
+  Store store(dir / "jobs.db");
+  Spool spool(dir / "spool");
+  const auto profile = devices::find_printer_profile(devices::default_printer_profile_dir(), "generic-marlin2");
+  simulators::MarlinSimOptions so;
+  so.speed_factor = 20;
+  so.dtr_reset = profile.serial.dtr_reset;
+  auto sim = simulators::MarlinSimServer::on_pty(profile, so);
+  const std::string link = (dir / "ttyACM9").string();
+  sim->link_at(link);
+  ControllerOptions o;
+  o.work_root = dir / "jobs";
+  o.port_poll = 100ms;
+  Controller c(store, spool, {{"printer", "printer", "generic-marlin2", link}}, o);
+  c.start();
+  const int layers = 30, segs = 12;
+  Job pj;
+  pj.kind = JobKind::Print;
+  pj.device = "printer";
+  pj.input = spool.put("part.gcode", test::layered_gcode(layers, segs));
+  const std::int64_t id = c.submit(pj).job.id;
+  // Past the heating and a few layers (8 header lines, then 13 a layer).
+  ASSERT_TRUE(wait_until([&] { return store.get(id)->progress.lines_acked >= 8 + 13 * 6 || is_final(store.get(id)->state); }));
+  ASSERT_EQ(store.get(id)->state, JobState::Running) << store.get(id)->error;
+  sim->unplug();
+  ASSERT_TRUE(wait_until([&] { return store.get(id)->state != JobState::Running; }));
+  const Job j1 = *store.get(id);
+  ASSERT_EQ(j1.state, JobState::Interrupted) << j1.error;
+  EXPECT_EQ(j1.interrupted_by, "unplug");
+  EXPECT_EQ(status_of(c, "printer"), "unplugged");
+  const auto journal = devices::read_journal(dir / "jobs" / std::to_string(id) / "print.journal.json");
+  const std::size_t layer = journal.layer;
+  ASSERT_GE(layer, 1u);
+  ASSERT_LT(layer, static_cast<std::size_t>(layers - 1));
+  std::cout << "unplugged in layer " << layer << " of " << layers << "\n";
+
+  sim->replug();
+  ASSERT_TRUE(wait_until([&] { return is_final(store.get(id)->state); }));
+  c.stop();
+  const Job j2 = *store.get(id);
+  ASSERT_EQ(j2.state, JobState::Done) << j2.error;
+  EXPECT_EQ(j2.runs, 2);
+  EXPECT_EQ(j2.progress.lines_acked, j2.progress.lines_total);
+  // The re-plugged printer (rebooted) ran the resume preamble (G92 E, back to Z and XY:
+  // travel moves below the layer), then only the layers from the journal's on, each once.
+  const double z0 = 0.2 * static_cast<double>(layer + 1);
+  ASSERT_TRUE(wait_until([&] { return sim->with([](const simulators::MarlinSim& m) { return m.idle(); }); }, 60s));  // the planner's last moves
+  std::size_t first = 0, extruding = 0;
+  double min_z = 1e9;
+  sim->with([&](const simulators::MarlinSim& m) {
+    const auto& mv = m.moves();
+    while (first < mv.size() && mv[first].z < z0 - 1e-6) ++first;
+    for (std::size_t i = first; i < mv.size(); ++i) {
+      min_z = std::min(min_z, mv[i].z);
+      if (i > first && mv[i].e > mv[i - 1].e + 1e-9) ++extruding;
+    }
+    return 0;
+  });
+  EXPECT_LE(first, 4u);  // the preamble's moves only
+  EXPECT_GE(min_z, z0 - 1e-6);
+  EXPECT_EQ(extruding, static_cast<std::size_t>(layers - static_cast<int>(layer)) * segs);
 }
