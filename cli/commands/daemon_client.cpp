@@ -206,9 +206,14 @@ int run_watch(const DaemonArgs& d, std::int64_t id, double max_s) {
               << std::string(static_cast<std::size_t>(std::max(0, std::min(w, n))), '#') << std::string(static_cast<std::size_t>(w - std::max(0, std::min(w, n))), '.')
               << "] " << static_cast<int>(f * 100) << "% " << progress_text(j) << " ETA " << eta << "   " << std::flush;
   };
-  auto final_state = [](const std::string& s) { return s == "done" || s == "failed" || s == "cancelled" || s == "interrupted"; };
+  // A job an unplug interrupted resumes by itself when its device is back: keep watching.
+  auto final_job = [](const nlohmann::json& j) {
+    const std::string s = j["state"];
+    if (s == "interrupted") return !(j.contains("interrupted_by") && j["interrupted_by"] == "unplug");
+    return s == "done" || s == "failed" || s == "cancelled";
+  };
   show(job);
-  if (!final_state(job["state"])) {
+  if (!final_job(job)) {
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<long long>(max_s * 1000));
     jobs::ClientOptions so = o;
     so.timeout = std::chrono::milliseconds(static_cast<long long>(max_s * 1000));
@@ -216,7 +221,7 @@ int run_watch(const DaemonArgs& d, std::int64_t id, double max_s) {
       const auto cur = jobs::http_request(o, "GET", path);
       if (cur.status == 200) job = cur.json();
       show(job);
-      return !final_state(job["state"]);
+      return !final_job(job);
     });
     if (r.status != 200) expect_ok(r);
     job = expect_ok(jobs::http_request(o, "GET", path));
@@ -272,7 +277,39 @@ void add_client_command(CLI::App& app, const std::string& op, const std::string&
   });
 }
 
+int run_daemon_devices(const DaemonArgs& d, bool json) {
+  const auto j = expect_ok(jobs::http_request(d.options(), "GET", "/api/v1/devices"));
+  if (json) {
+    std::cout << j.dump(2) << "\n";
+    return kOk;
+  }
+  std::printf("%-14s %-8s %-10s %-24s %-22s %5s %6s\n", "device", "kind", "status", "profile", "port", "job", "queued");
+  for (const auto& dev : j["devices"]) {
+    std::string port = dev["port"].get<std::string>();
+    if (dev["simulated"] == true && port != "sim") port += " (sim)";
+    if (dev.contains("port_now") && dev["port_now"].is_string() && dev["port_now"] != dev["port"] && !dev["port_now"].get<std::string>().empty())
+      port += " -> " + dev["port_now"].get<std::string>();
+    const auto job = dev["job"].get<std::int64_t>();
+    std::printf("%-14s %-8s %-10s %-24s %-22s %5s %6zu\n", dev["name"].get<std::string>().c_str(), dev["kind"].get<std::string>().c_str(),
+                dev["status"].get<std::string>().c_str(), dev["profile"].get<std::string>().c_str(), port.c_str(),
+                job ? std::to_string(job).c_str() : "-", dev["queued"].get<std::size_t>());
+  }
+  return kOk;
+}
+
 }  // namespace
+
+std::function<void(bool json)> add_daemon_devices_options(CLI::App& sub) {
+  auto a = std::make_shared<DaemonArgs>();
+  a->add_to(sub);
+  return [a](bool json) {
+    try {
+      run_daemon_devices(*a, json);
+    } catch (const Failure& f) {
+      throw CLI::RuntimeError(f.code);
+    }
+  };
+}
 
 void register_daemon_client(CLI::App& app, GlobalOptions&) {
   {
