@@ -16,6 +16,7 @@
 #include <numeric>
 #include <random>
 #include <sstream>
+#include <thread>
 
 #include "core/common/error.hpp"
 
@@ -575,6 +576,29 @@ const Nfp& Engine::nfp(std::uint32_t fixed, std::uint32_t moving) const {
   return *fresh;
 }
 
+void Engine::prefetch(const std::vector<std::pair<std::uint32_t, std::uint32_t>>& pairs) const {
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> todo;
+  for (const auto& [f, m] : pairs)
+    if (!cache_[static_cast<std::size_t>(f) * frozen_ + m].load(std::memory_order_acquire)) todo.push_back({f, m});
+  if (todo.size() < 2 || nfp_threads < 2) return;  // nfp() computes them when asked
+  std::atomic<std::size_t> next{0};
+  std::vector<std::exception_ptr> errors(nfp_threads);
+  auto work = [&](unsigned t) {
+    try {
+      for (std::size_t i; (i = next.fetch_add(1)) < todo.size();) nfp(todo[i].first, todo[i].second);
+    } catch (...) {
+      errors[t] = std::current_exception();
+      next = todo.size();
+    }
+  };
+  std::vector<std::thread> pool;
+  for (unsigned t = 1; t < nfp_threads; ++t) pool.emplace_back(work, t);
+  work(0);
+  for (std::thread& th : pool) th.join();
+  for (auto& err : errors)
+    if (err) std::rethrow_exception(err);
+}
+
 namespace {
 
 // -1: on the boundary, 0: outside, 1: inside (exact).
@@ -704,6 +728,12 @@ std::vector<Placed> bottom_left(const Engine& e, const std::vector<std::uint32_t
     bool found = false;
     Placed best{kNoItem, 0, 0};
     cInt best_sx = 0, best_sy = 0;
+    if (e.nfp_threads > 1) {
+      std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
+      for (std::uint32_t k : e.item_shapes[items[c]])
+        for (const Placed& q : all) pairs.push_back({q.shape, k});
+      e.prefetch(pairs);
+    }
     for (std::uint32_t k : e.item_shapes[items[c]]) {
       cInt x0, x1, y0, y1;
       if (!e.ifr(k, length, x0, x1, y0, y1)) continue;

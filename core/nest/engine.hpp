@@ -122,6 +122,10 @@ public:
 
   /// The no-fit polygon of `moving` around `fixed` (computed once, thread-safe).
   const Nfp& nfp(std::uint32_t fixed, std::uint32_t moving) const;
+  /// Computes the no-fit polygons of every (fixed, moving) pair not yet cached, on
+  /// nfp_threads threads (the bottom-left fill asks for many at once).
+  void prefetch(const std::vector<std::pair<std::uint32_t, std::uint32_t>>& pairs) const;
+  unsigned nfp_threads = 1;  ///< threads prefetch() uses (the nester's thread count)
 
   /// Inner-fit rectangle of a shape's origin for container length `length` (units);
   /// false when empty.

@@ -339,6 +339,7 @@ NestResult nest(const Problem& problem, const NestOptions& opt) {
     fixed_parts.push_back(f);
   }
   e.freeze();
+  e.nfp_threads = std::max(1u, opt.threads);
   if (!problem.locked.empty()) {
     Layout locked_layout;
     for (const LockedPart& l : problem.locked)

@@ -31,6 +31,7 @@ void check(const CoverOptions& o) {
   if (!(o.spacing_mm >= 0) || !(o.margin_mm >= 0))
     throw UserError("cover options", 0, "spacing_mm and margin_mm must be ≥ 0 mm");
   if (!(o.nest_simplify_mm > 0)) throw UserError("cover options", 0, "nest_simplify_mm must be > 0 mm");
+  if (!(o.nest_notch_mm >= 0)) throw UserError("cover options", 0, "nest_notch_mm must be ≥ 0 mm");
 }
 
 // Douglas–Peucker on a closed polygon: keeps points farther than tol from the chords.
@@ -72,6 +73,42 @@ std::vector<Vec2> simplify_closed(const std::vector<Vec2>& p, double tol) {
   return r.size() >= 3 ? r : p;
 }
 
+// Fills the polygon's notches up to `depth` deep: a reflex corner goes when it is at most
+// `depth` from the chord of its neighbours and no other corner lies in the triangle it
+// cuts off (then no edge crosses the chord), so the result contains the polygon. Patch
+// outlines follow mesh edges; their zigzag notches are too small for any other part,
+// and each reflex corner multiplies the convex pieces the nester's no-fit polygons use.
+std::vector<Vec2> fill_notches(std::vector<Vec2> p, double depth) {
+  if (p.size() < 4 || !(depth > 0)) return p;
+  if (polygon_area(p) < 0) std::reverse(p.begin(), p.end());
+  auto cross = [](const Vec2& a, const Vec2& b, const Vec2& c) { return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x); };
+  for (bool changed = true; changed && p.size() > 3;) {
+    changed = false;
+    for (std::size_t i = 0; i < p.size() && p.size() > 3;) {
+      const std::size_t n = p.size();
+      const Vec2& a = p[(i + n - 1) % n];
+      const Vec2& v = p[i];
+      const Vec2& b = p[(i + 1) % n];
+      const double turn = cross(a, v, b);
+      const double chord = std::hypot(b.x - a.x, b.y - a.y);
+      bool fill = turn < 0 && chord > 0 && -turn / chord <= depth;
+      for (std::size_t j = 0; fill && j < n; ++j) {
+        if (j == i || j == (i + 1) % n || j == (i + n - 1) % n) continue;
+        const Vec2& q = p[j];
+        // In the closed triangle (a, b, v) (counter-clockwise as v is reflex).
+        if (cross(a, b, q) >= 0 && cross(b, v, q) >= 0 && cross(v, a, q) >= 0) fill = false;
+      }
+      if (fill) {
+        p.erase(p.begin() + static_cast<std::ptrdiff_t>(i));
+        changed = true;
+      } else {
+        ++i;
+      }
+    }
+  }
+  return p;
+}
+
 // Nests the outlines (and the 50 mm calibration square) on the roll.
 void nest_outlines(CoverResult& r, const CoverOptions& o) {
   nest::Problem pb;
@@ -85,7 +122,8 @@ void nest_outlines(CoverResult& r, const CoverOptions& o) {
                                                    : nest::Rotations::list(r.material.grain_rotations_deg);
   for (const PatchOutline& q : r.outlines) {
     // Simplify, then grow by the tolerance: the nested shape contains the cut line.
-    const std::vector<Vec2> hull = offset_polygon(simplify_closed(q.cut, o.nest_simplify_mm), o.nest_simplify_mm);
+    const std::vector<Vec2> hull =
+        offset_polygon(simplify_closed(fill_notches(q.cut, o.nest_notch_mm), o.nest_simplify_mm), o.nest_simplify_mm);
     nest::Item it;
     it.id = "patch " + std::to_string(q.patch);
     for (const Vec2& v : hull) it.shape.push_back({v.x, v.y});

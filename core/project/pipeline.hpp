@@ -39,6 +39,10 @@ struct CoverOptions {
   /// Outlines are simplified (Douglas–Peucker) by this much, then grown by it, before
   /// nesting, so the nested shape always contains the real one, mm, > 0.
   double nest_simplify_mm = 0.5;
+  /// Before that, notches of the outline up to this deep are filled (only ever adds area),
+  /// mm, ≥ 0: the zigzag of an outline along mesh edges holds no other part, and every
+  /// reflex corner costs the nester time. 0 = keep every notch.
+  double nest_notch_mm = 1.0;
   ProgressFn progress;            ///< stages "segment", "flatten", "layout", "print", "grooves: …", "guide"
 };
 
