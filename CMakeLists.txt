@@ -36,6 +36,7 @@ add_subdirectory(devices)
 add_subdirectory(jobs)
 add_subdirectory(simulators)
 add_subdirectory(cli)
+add_subdirectory(web)
 
 if(COVERIT_BUILD_TESTS)
   enable_testing()

@@ -15,6 +15,7 @@ add_library(coverit_jobs STATIC
   execute.cpp
   controller.cpp
   api_server.cpp
+  api_projects.cpp
   client.cpp
 )
 target_include_directories(coverit_jobs PUBLIC ${PROJECT_SOURCE_DIR})
@@ -25,4 +26,5 @@ coverit_configure_target(coverit_jobs)
 
 add_executable(coveritd coveritd_main.cpp)
 target_link_libraries(coveritd PRIVATE coverit_jobs CLI11::CLI11)
+target_compile_definitions(coveritd PRIVATE COVERIT_MODELS_DIR="${COVERIT_DATA_DIR}/meshes")
 coverit_configure_target(coveritd)

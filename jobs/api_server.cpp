@@ -160,7 +160,8 @@ void ApiServer::routes() {
   s.set_read_timeout(30, 0);
   s.set_write_timeout(30, 0);
   s.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
-    if (req.path == "/api/v1/health") return httplib::Server::HandlerResponse::Unhandled;
+    // Health and the web UI's static files need no token (the UI asks for it).
+    if (req.path == "/api/v1/health" || req.path.rfind("/api/", 0) != 0) return httplib::Server::HandlerResponse::Unhandled;
     const std::string want = "Bearer " + options_.token;
     if (req.get_header_value("Authorization") != want) {
       send_error(res, 401, "unauthorized", "this request needs the daemon's token (Authorization: Bearer TOKEN; the token is in DATA_DIR/token)");
@@ -175,6 +176,11 @@ void ApiServer::routes() {
     else if (st == 404) send_error(res, 404, "not_found", "no such route (the API lives under /api/v1/)");
     else send_error(res, st, "http_" + std::to_string(st), "request refused");
   });
+
+  if (!options_.projects.root.empty()) {
+    projects_ = std::make_unique<ProjectsApi>(controller_, spool_, options_.projects);
+    projects_->register_routes(s);
+  }
 
   s.Get("/api/v1/health", [](const httplib::Request&, httplib::Response& res) {
     send_json(res, 200, {{"status", "ok"}, {"version", COVERIT_VERSION}, {"api", 1}});

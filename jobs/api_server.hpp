@@ -9,6 +9,7 @@
 #include <mutex>
 #include <string>
 
+#include "jobs/api_projects.hpp"
 #include "jobs/controller.hpp"
 #include "jobs/spool.hpp"
 #include "jobs/store.hpp"
@@ -25,6 +26,7 @@ struct ApiOptions {
   std::size_t max_body_bytes = 64u << 20;     ///< larger request bodies get 413, bytes
   std::string token;                          ///< required on every request but health; non-empty
   std::chrono::milliseconds sse_poll{200};    ///< the event stream looks for new events this often (ms)
+  ProjectsOptions projects;                   ///< the projects API and web UI (jobs/api_projects.hpp); root empty: off
 };
 
 /// The token of a data folder: read from DIR/token, or made (32 random bytes, hex) and
@@ -56,6 +58,7 @@ private:
   const Spool& spool_;
   ApiOptions options_;
   std::unique_ptr<httplib::Server> http_;
+  std::unique_ptr<ProjectsApi> projects_;
   std::mutex serve_mu_;  // orders serve() against stop()
   std::atomic<bool> stopping_{false};
   bool serving_ = false;

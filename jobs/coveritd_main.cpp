@@ -25,6 +25,9 @@ struct Args {
   std::string bind;
   bool dry_run = false;
   std::optional<double> sim_speed;
+  std::string web_dir;     // --web-dir (default: next to the binary)
+  std::string models_dir;  // --models-dir (default: the build's data/meshes)
+  std::string argv0;
 };
 
 int run_daemon(const Args& a) {
@@ -58,6 +61,11 @@ int run_daemon(const Args& a) {
   ao.port = c.port;
   ao.max_body_bytes = static_cast<std::size_t>(c.max_body_mb * 1024 * 1024);
   ao.token = token;
+  ao.projects.root = c.data_dir / "projects";
+  ao.projects.models_dir = a.models_dir.empty() ? std::filesystem::path(COVERIT_MODELS_DIR) : std::filesystem::path(a.models_dir);
+  ao.projects.web_dir = a.web_dir.empty() ? default_web_dir(a.argv0) : std::filesystem::path(a.web_dir);
+  if (!a.web_dir.empty() && !std::filesystem::exists(ao.projects.web_dir / "index.html"))
+    throw coverit::UserError("--web-dir", 0, "'" + a.web_dir + "' has no index.html (build the web UI: cmake --build build --target web)");
   ApiServer server(controller, store, spool, ao);
   const int port = server.bind();
   write_file_durably(c.data_dir / "port", std::to_string(port) + "\n");
@@ -75,6 +83,8 @@ int run_daemon(const Args& a) {
   });
   std::cerr << "coveritd: listening on http://" << c.bind << ":" << port << "/api/v1/ with " << c.devices.size() << " devices"
             << (c.dry_run ? " (dry run: simulators)" : "") << ", data in " << c.data_dir.string() << "\n";
+  if (!ao.projects.web_dir.empty())
+    std::cerr << "coveritd: web UI on http://" << c.bind << ":" << port << "/ (token: " << (c.data_dir / "token").string() << ")\n";
   server.serve();
   controller.stop();
   if (waiter.joinable()) {
@@ -99,10 +109,17 @@ int main(int argc, char** argv) {
   CLI::App app{"coveritd: the Cover-it job controller (durable queue, device workers, HTTP API).", "coveritd"};
   app.set_version_flag("--version", std::string("coveritd ") + COVERIT_VERSION + " (" + coverit::jobs::library_description() + ")");
   Args a;
+  {
+    std::error_code ec;  // the binary itself (argv[0] may be a bare name found on PATH)
+    const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
+    a.argv0 = !ec ? self.string() : (argc > 0 ? argv[0] : "coveritd");
+  }
   app.add_option("--config", a.config, "Configuration file (JSON: devices, port, data_dir, dry_run; docs/daemon.md)")->required();
   app.add_option("--port", a.port, "HTTP port on the bind address (0: any free port, written to DATA_DIR/port)");
   app.add_option("--data-dir", a.data_dir, "Folder of the job database, spool and token (default ~/.local/share/coveritd)");
   app.add_option("--bind", a.bind, "Listen address (default 127.0.0.1)");
+  app.add_option("--web-dir", a.web_dir, "Folder of the built web UI served at / (default: BIN/../web or BIN/../share/coverit/web)");
+  app.add_option("--models-dir", a.models_dir, "Folder of the bundled models a project can be made from by name (bunny.obj, ...)");
   app.add_flag("--dry-run", a.dry_run, "Replace every device by its simulator");
   app.add_option("--sim-speed", a.sim_speed, "Simulators run this many times faster than the real machine");
   try {

@@ -82,3 +82,11 @@ if [ ! -d "$NPM_DIR/node_modules/gltf-validator" ]; then
   npm install --prefix "$NPM_DIR" --no-audit --no-fund --loglevel=error gltf-validator@2.0.0-dev.3.10
 fi
 echo "setup: meshes ready in data/meshes (bunny.obj, cgal/, stl-models/)"
+
+# Web UI (docs/web.md): three.js, esbuild and playwright-core (the browser test drives
+# Debian's chromium, installed above) from web/package-lock.json. Afterwards the build
+# bundles offline. Re-run when the lock file changed.
+if [ ! -f web/node_modules/.coverit-lock ] || ! cmp -s web/package-lock.json web/node_modules/.coverit-lock; then
+  (cd web && npm ci --no-audit --no-fund --loglevel=error)
+  cp web/package-lock.json web/node_modules/.coverit-lock
+fi

@@ -74,44 +74,13 @@ std::vector<Vec2> simplify_closed(const std::vector<Vec2>& p, double tol) {
 
 // Nests the outlines (and the 50 mm calibration square) on the roll.
 void nest_outlines(CoverResult& r, const CoverOptions& o) {
-  nest::Problem pb;
-  pb.name = "patches";
-  pb.container.width_mm = o.sheet_width_mm;
-  pb.spacing_mm = o.spacing_mm;
-  pb.margin_mm = o.margin_mm;
-  // Any rotation: quarter turns (continuous rotation multiplies the no-fit polygons the
-  // nester computes before its time budget applies).
-  nest::Rotations rot = r.material.any_rotation() ? nest::Rotations::step(90)
-                                                   : nest::Rotations::list(r.material.grain_rotations_deg);
-  for (const PatchOutline& q : r.outlines) {
-    // Simplify, then grow by the tolerance: the nested shape contains the cut line.
-    const std::vector<Vec2> hull = offset_polygon(simplify_closed(q.cut, o.nest_simplify_mm), o.nest_simplify_mm);
-    nest::Item it;
-    it.id = "patch " + std::to_string(q.patch);
-    for (const Vec2& v : hull) it.shape.push_back({v.x, v.y});
-    it.rotations = rot;
-    it.mirror = o.mirror && r.material.mirror_allowed();
-    pb.items.push_back(std::move(it));
-  }
-  nest::Item square;
-  square.id = "calibration square";
-  square.shape = {{0, 0}, {50, 0}, {50, 50}, {0, 50}};
-  pb.items.push_back(square);
+  const nest::Problem pb = nest_problem(r.outlines, r.material, o);
   nest::NestOptions no;
   no.seconds = o.nest_seconds;
   no.progress = o.progress;
   r.nesting = nest::nest(pb, no);
   for (const std::string& d : r.nesting->diagnostics) r.diagnostics.push_back("nest: " + d);
-  std::vector<PatchTransform> placed;
-  for (const nest::Placement& p : r.nesting->layout.placements) {
-    PatchTransform t;
-    t.outline = p.item < r.outlines.size() ? static_cast<int>(p.item) : -1;
-    t.rotation_deg = p.rotation_deg;
-    t.mirrored = p.mirrored;
-    t.translation = {p.translation.x, p.translation.y};
-    placed.push_back(t);
-  }
-  r.layout = placed_layout(r.outlines, placed, r.nesting->strip_length_mm, o.sheet_width_mm);
+  r.layout = nested_layout(r.outlines, *r.nesting, o.sheet_width_mm);
 }
 
 }  // namespace
@@ -124,6 +93,46 @@ double polygon_area(const std::vector<Vec2>& p) {
     a += u.x * v.y - v.x * u.y;
   }
   return 0.5 * a;
+}
+
+nest::Problem nest_problem(const std::vector<PatchOutline>& outlines, const Material& material, const CoverOptions& o) {
+  nest::Problem pb;
+  pb.name = "patches";
+  pb.container.width_mm = o.sheet_width_mm;
+  pb.spacing_mm = o.spacing_mm;
+  pb.margin_mm = o.margin_mm;
+  // Any rotation: quarter turns (continuous rotation multiplies the no-fit polygons the
+  // nester computes before its time budget applies).
+  nest::Rotations rot = material.any_rotation() ? nest::Rotations::step(90)
+                                                 : nest::Rotations::list(material.grain_rotations_deg);
+  for (const PatchOutline& q : outlines) {
+    // Simplify, then grow by the tolerance: the nested shape contains the cut line.
+    const std::vector<Vec2> hull = offset_polygon(simplify_closed(q.cut, o.nest_simplify_mm), o.nest_simplify_mm);
+    nest::Item it;
+    it.id = "patch " + std::to_string(q.patch);
+    for (const Vec2& v : hull) it.shape.push_back({v.x, v.y});
+    it.rotations = rot;
+    it.mirror = o.mirror && material.mirror_allowed();
+    pb.items.push_back(std::move(it));
+  }
+  nest::Item square;
+  square.id = "calibration square";
+  square.shape = {{0, 0}, {50, 0}, {50, 50}, {0, 50}};
+  pb.items.push_back(square);
+  return pb;
+}
+
+GridLayout nested_layout(const std::vector<PatchOutline>& outlines, const nest::NestResult& nesting, double sheet_width_mm) {
+  std::vector<PatchTransform> placed;
+  for (const nest::Placement& p : nesting.layout.placements) {
+    PatchTransform t;
+    t.outline = p.item < outlines.size() ? static_cast<int>(p.item) : -1;
+    t.rotation_deg = p.rotation_deg;
+    t.mirrored = p.mirrored;
+    t.translation = {p.translation.x, p.translation.y};
+    placed.push_back(t);
+  }
+  return placed_layout(outlines, placed, nesting.strip_length_mm, sheet_width_mm);
 }
 
 CoverResult run_cover(const Mesh& mesh, const Project& project, const CoverOptions& o) {

@@ -68,6 +68,15 @@ struct CoverResult {
 /// through `progress`. An open mesh gets patches but no print (a diagnostic says why).
 CoverResult run_cover(const Mesh& mesh, const Project& project, const CoverOptions& options = {});
 
+/// The nesting problem of the outlines on the roll (options: sheet_width_mm, spacing_mm,
+/// margin_mm, mirror, nest_simplify_mm): one item per outline (simplified, then grown by
+/// nest_simplify_mm), rotations from the material's grain, and last the 50 mm
+/// calibration square.
+nest::Problem nest_problem(const std::vector<PatchOutline>& outlines, const Material& material, const CoverOptions& options = {});
+
+/// The drawing of a nesting of nest_problem()'s items (the roll is sheet_width_mm wide).
+GridLayout nested_layout(const std::vector<PatchOutline>& outlines, const nest::NestResult& nesting, double sheet_width_mm);
+
 /// Area of a closed polygon (positive when counter-clockwise), mm².
 double polygon_area(const std::vector<Vec2>& poly);
 

@@ -1,0 +1,138 @@
+// The 2D layout view (SVG, units mm): the roll with the nested patches in their guide
+// colours and labels; drag a patch to move it, rotate the selected one; a drop the
+// daemon refuses (overlap, off the roll) is shown in red and snaps back.
+const NS = 'http://www.w3.org/2000/svg';
+
+function el(name, attrs = {}, parent = null) {
+  const e = document.createElementNS(NS, name);
+  for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, v);
+  if (parent) parent.appendChild(e);
+  return e;
+}
+
+const pathOf = (pts) => 'M' + pts.map((p) => `${p[0].toFixed(2)},${p[1].toFixed(2)}`).join('L') + 'Z';
+
+function bbox(pts) {
+  let x0 = Infinity, y0 = Infinity, x1 = -Infinity, y1 = -Infinity;
+  for (const [x, y] of pts) { x0 = Math.min(x0, x); y0 = Math.min(y0, y); x1 = Math.max(x1, x); y1 = Math.max(y1, y); }
+  return { x0, y0, x1, y1, w: x1 - x0, h: y1 - y0 };
+}
+
+export class Layout2D {
+  /// onMove(index, dx, dy, rotate) → Promise of the new layout (throws ApiError on refusal).
+  constructor(svg, { onMove, onMessage }) {
+    this.svg = svg;
+    this.onMove = onMove;
+    this.onMessage = onMessage;
+    this.layout = null;
+    this.selected = null;
+    this.drag = null;
+    svg.addEventListener('pointermove', (e) => this.pointerMove(e));
+    svg.addEventListener('pointerup', (e) => this.pointerUp(e));
+    svg.addEventListener('pointerdown', (e) => { if (e.target === svg || e.target.classList.contains('sheet')) this.select(null); });
+  }
+
+  svgPoint(e) {
+    const p = this.svg.createSVGPoint();
+    p.x = e.clientX;
+    p.y = e.clientY;
+    return p.matrixTransform(this.root.getScreenCTM().inverse());
+  }
+
+  set(layout) {
+    this.layout = layout;
+    const svg = this.svg;
+    svg.innerHTML = '';
+    const L = layout.sheet.length_mm, W = layout.sheet.width_mm;
+    const pad = Math.max(L, W) * 0.03;
+    svg.setAttribute('viewBox', `${-pad} ${-pad} ${L + 2 * pad} ${W + 2 * pad + pad}`);
+    svg.setAttribute('preserveAspectRatio', 'xMidYMin meet');
+    this.root = el('g', {}, svg);
+    el('rect', { class: 'sheet', x: 0, y: 0, width: L, height: W }, this.root);
+    // A ruler every 100 mm along the roll.
+    const unit = Math.max(L, W) / 60;
+    for (let x = 0; x <= L + 1e-6; x += 100) {
+      el('line', { x1: x, y1: W, x2: x, y2: W + unit * 0.8, stroke: '#9aa3ad', 'stroke-width': 1, 'vector-effect': 'non-scaling-stroke' }, this.root);
+      const t = el('text', { class: 'ruler', x, y: W + unit * 2, 'font-size': unit * 1.2, 'text-anchor': 'middle' }, this.root);
+      t.textContent = x === 0 ? '0' : `${x}`;
+    }
+    const t = el('text', { class: 'ruler', x: L, y: W + unit * 3.4, 'font-size': unit * 1.2, 'text-anchor': 'end' }, this.root);
+    t.textContent = `mm (roll ${W.toFixed(0)} mm wide)`;
+    this.parts = [];
+    for (const part of layout.parts) {
+      const g = el('g', { class: 'part' + (part.kind === 'calibration' ? ' calib' : ''), 'data-index': part.index, 'data-testid': `part-${part.index}` }, this.root);
+      el('path', { d: pathOf(part.cut), fill: part.colour || '#e9ecef' }, g);
+      const b = bbox(part.cut);
+      const label = el('text', {}, g);
+      const pos = part.label_pos || [(b.x0 + b.x1) / 2, (b.y0 + b.y1) / 2];
+      // Readable but inside the patch: at least ~1.6 % of the view, at most 40 % of the patch.
+      const size = Math.min(Math.max(part.label_height_mm || 0, unit * 1.6), Math.min(b.w, b.h) * 0.4);
+      label.setAttribute('x', pos[0]);
+      label.setAttribute('y', pos[1]);
+      label.setAttribute('font-size', Math.max(size, unit * 0.8));
+      label.textContent = part.label;
+      g.addEventListener('pointerdown', (e) => this.pointerDown(e, part, g));
+      this.parts[part.index] = g;
+    }
+    if (this.selected !== null && this.parts[this.selected]) this.parts[this.selected].classList.add('selected');
+  }
+
+  select(i) {
+    if (this.selected !== null && this.parts?.[this.selected]) this.parts[this.selected].classList.remove('selected');
+    this.selected = i;
+    if (i !== null && this.parts[i]) this.parts[i].classList.add('selected');
+    this.onSelect?.(i);
+  }
+
+  pointerDown(e, part, g) {
+    e.preventDefault();
+    e.stopPropagation();
+    this.select(part.index);
+    const p = this.svgPoint(e);
+    this.drag = { part, g, x0: p.x, y0: p.y, dx: 0, dy: 0 };
+    g.classList.add('dragging');
+    this.svg.setPointerCapture(e.pointerId);
+  }
+
+  pointerMove(e) {
+    if (!this.drag) return;
+    const p = this.svgPoint(e);
+    this.drag.dx = p.x - this.drag.x0;
+    this.drag.dy = p.y - this.drag.y0;
+    this.drag.g.setAttribute('transform', `translate(${this.drag.dx} ${this.drag.dy})`);
+  }
+
+  async pointerUp() {
+    const d = this.drag;
+    if (!d) return;
+    this.drag = null;
+    d.g.classList.remove('dragging');
+    if (Math.hypot(d.dx, d.dy) < 0.5) { d.g.removeAttribute('transform'); return; }
+    await this.move(d.part.index, d.dx, d.dy, 0, d.g);
+  }
+
+  async rotateSelected(deg = 90) {
+    if (this.selected === null) return;
+    await this.move(this.selected, 0, 0, deg, this.parts[this.selected]);
+  }
+
+  async move(index, dx, dy, rotate, g) {
+    try {
+      const L = await this.onMove(index, dx, dy, rotate);
+      this.set(L);
+      this.onMessage?.(rotate ? `Patch ${this.labelOf(index)} rotated` : `Patch ${this.labelOf(index)} moved`, 'good');
+    } catch (err) {
+      const over = err.body?.error?.overlapping || [];
+      g.classList.add('overlap');
+      for (const j of over) this.parts[j]?.classList.add('overlap');
+      const names = over.map((j) => this.labelOf(j)).join(', ');
+      this.onMessage?.(err.status === 409 ? (over.length ? `Refused: would overlap ${names}` : 'Refused: off the roll') : err.message, 'bad');
+      setTimeout(() => { if (this.layout) this.set(this.layout); }, 900);
+    }
+  }
+
+  labelOf(i) {
+    const p = this.layout?.parts?.[i];
+    return p ? (p.kind === 'calibration' ? 'the 50 mm square' : `#${p.label}`) : `${i}`;
+  }
+}
