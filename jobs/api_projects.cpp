@@ -179,7 +179,8 @@ struct ProjectState {
   std::unique_ptr<SegmentSession> session;
   SegmentResult seg;
   std::vector<Rgb8> colours;  // per chart
-  double seg_ms = 0;
+  double seg_ms = 0;     // the last re-segmentation, colouring included, ms
+  double colour_ms = 0;  // of which the colouring, ms
   std::uint64_t revision = 1;  // +1 on every change of the charts
   std::vector<Project> undo, redo;
   std::optional<LayoutState> layout;
@@ -211,9 +212,14 @@ void resegment(ProjectState& s, const Project& p) {
       if (a == b) continue;
       if (std::find(adj[a].begin(), adj[a].end(), b) == adj[a].end()) adj[a].push_back(b), adj[b].push_back(a);
     }
+  const auto t1 = std::chrono::steady_clock::now();
+  // A coarser palette than the guide's (5 levels: ~70 candidates, their ΔE table in a few
+  // ms instead of ~100 ms): the colours are recomputed after every edit.
   ColourOptions co;
-  co.max_rounds = 300;
+  co.levels = 5;
+  co.max_rounds = 200;
   s.colours = colour_graph(adj, co).colour;
+  s.colour_ms = ms_since(t1);
   s.seg = std::move(r);
   s.project = p;
   s.seg_ms = ms_since(t0);
@@ -261,6 +267,8 @@ json charts_json(const ProjectState& s) {
   return {{"revision", s.revision},
           {"charts", s.seg.charts.size()},
           {"ms", s.seg_ms},
+          {"timings_ms", {{"segment", s.seg.stats.time_ms}, {"colour", s.colour_ms}, {"lscm", s.seg.stats.lscm_ms}}},
+          {"lscm_solves", s.seg.stats.lscm_solves},
           {"warm", s.seg.stats.warm_start},
           {"can_undo", !s.undo.empty()},
           {"can_redo", !s.redo.empty()},

@@ -49,7 +49,7 @@ struct Daemon {
     return a;
   }
   Daemon()
-      : controller(store, spool, {{"cut-a", "cutter", "silhouette-cameo-4", "sim"}}, copts(dir)), server(controller, store, spool, aopts(token, dir)) {
+      : controller(store, spool, {{"cut-a", "cutter", "silhouette-cameo-4", "sim"}, {"print-a", "printer", "generic-marlin2", "sim"}}, copts(dir)), server(controller, store, spool, aopts(token, dir)) {
     client.port = server.bind();
     client.token = token;
     client.timeout = 120s;
@@ -71,7 +71,9 @@ void expect_refused(const HttpReply& r, int status, const std::string& code, con
   const json j = r.json();
   ASSERT_TRUE(j.is_object() && j.contains("error")) << r.body;
   EXPECT_EQ(j["error"]["code"], code) << r.body;
-  if (!field.empty()) EXPECT_NE(j["error"]["message"].get<std::string>().find("'" + field + "'"), std::string::npos) << r.body;
+  if (!field.empty()) {
+    EXPECT_NE(j["error"]["message"].get<std::string>().find("'" + field + "'"), std::string::npos) << r.body;
+  }
 }
 
 std::string cube_obj() {
@@ -316,7 +318,8 @@ TEST(ApiProjects, PrintAndSendACutThatFinishes) {
   expect_refused(d.post("/1/print", {{"offset_mm", 0}}), 400, "bad_request", "offset_mm");
   expect_refused(d.post("/1/print", {{"groove_width_mm", "wide"}}), 400, "bad_request", "groove_width_mm");
   expect_refused(d.get("/1/files/print.stl"), 404, "not_found");
-  expect_refused(d.post("/1/send", {{"kind", "print"}, {"device", "cut-a"}}), 409, "no_print");
+  expect_refused(d.post("/1/send", {{"kind", "print"}, {"device", "print-a"}}), 409, "no_print");
+  expect_refused(d.post("/1/send", {{"kind", "print"}, {"device", "cut-a"}}), 400, "bad_request");
   HttpReply r = d.post("/1/print", {{"offset_mm", 2}, {"groove_width_mm", 1}, {"groove_depth_mm", 0.5}});
   ASSERT_EQ(r.status, 200) << r.body;
   EXPECT_GT(r.json()["faces"].get<int>(), 12);

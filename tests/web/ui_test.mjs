@@ -139,10 +139,8 @@ async function main() {
   await page.waitForFunction(() => window.__coverit.layout && document.querySelectorAll('#layout-svg .part').length > 1, null, { timeout: 120000 });
   const L = await page.evaluate(() => window.__coverit.layout);
   check(L.parts.length === L.patches + 1, `layout of ${L.patches} patches, waste ${(L.waste * 100).toFixed(1)} %`);
-  const screenOf = (x, y) => page.evaluate(([x, y]) => {
-    const m = document.querySelector('#layout-svg > g').getScreenCTM();
-    return { x: m.a * x + m.c * y + m.e, y: m.b * x + m.d * y + m.f };
-  }, [x, y]);
+  const screenOf = (x, y) => page.evaluate(([x, y]) => window.__coverit.layoutView.screenOf(x, y), [x, y]);
+  const clearMsg = () => page.evaluate(() => { document.querySelector('#layout-msg').textContent = ''; });
   const centreOf = (part) => {
     let x0 = Infinity, y0 = Infinity, x1 = -Infinity, y1 = -Infinity;
     for (const [x, y] of part.cut) { x0 = Math.min(x0, x); y0 = Math.min(y0, y); x1 = Math.max(x1, x); y1 = Math.max(y1, y); }
@@ -160,6 +158,7 @@ async function main() {
     for (let i = 1; i <= 10; ++i) await page.mouse.move(p.x + ((q.x - p.x) * i) / 10, p.y + ((q.y - p.y) * i) / 10);
     await page.mouse.up();
   };
+  await clearMsg();
   await dragTo(a, b);
   await page.waitForFunction(() => /Refused/.test(document.querySelector('#layout-msg').textContent), null, { timeout: 10000 });
   await page.screenshot({ path: join(out, 'layout-refused.png') });
@@ -174,6 +173,7 @@ async function main() {
     a = await screenOf(gr.x, gr.y);
     b = await screenOf(gr.x + dx, gr.y + dy);
     const before = await page.evaluate((i) => JSON.stringify(window.__coverit.layout.parts[i].translation), rightmost.index);
+    await clearMsg();
     await dragTo(a, b);
     await page.waitForFunction(() => /moved|Refused/.test(document.querySelector('#layout-msg').textContent), null, { timeout: 10000 });
     const after = await page.evaluate((i) => JSON.stringify(window.__coverit.layout.parts[i].translation), rightmost.index);
@@ -206,7 +206,9 @@ async function main() {
     `cut job ${job?.id} done on the simulated cutter (${job?.progress.paths_acked}/${job?.progress.paths_total} paths)`);
   await page.screenshot({ path: join(out, 'jobs.png') });
 
-  check(consoleErrors.length === 0, `no errors in the browser console${consoleErrors.length ? ': ' + consoleErrors.join(' | ') : ''}`);
+  // The refused drop's 409 is logged by the browser as a failed resource: expected.
+  const unexpected = consoleErrors.filter((e) => !/status of 409/.test(e));
+  check(unexpected.length === 0, `no errors in the browser console${unexpected.length ? ': ' + unexpected.join(' | ') : ''}`);
   const sorted = latencies.slice().sort((x, y) => x - y);
   console.log(`seed click → new charts shown: median ${sorted[Math.floor(sorted.length / 2)].toFixed(1)} ms, max ${sorted[sorted.length - 1].toFixed(1)} ms over ${sorted.length} clicks (target < 300 ms, reported, not asserted)`);
   console.log(`screenshots: ${out}/{3d-view,layout-view,layout-refused,fold-animation,jobs}.png`);

@@ -10,7 +10,11 @@ function el(name, attrs = {}, parent = null) {
   return e;
 }
 
-const pathOf = (pts) => 'M' + pts.map((p) => `${p[0].toFixed(2)},${p[1].toFixed(2)}`).join('L') + 'Z';
+// The nester's frame (x along the roll, y across it, counter-clockwise) shown turned a
+// quarter: the roll's width across the screen, its length downwards (SVG y is down, so
+// (x, y) → (y, x) is a rotation, not a mirror: patches look as they will be cut).
+const T = (p) => [p[1], p[0]];
+const pathOf = (pts) => 'M' + pts.map((q) => { const p = T(q); return `${p[0].toFixed(2)},${p[1].toFixed(2)}`; }).join('L') + 'Z';
 
 function bbox(pts) {
   let x0 = Infinity, y0 = Infinity, x1 = -Infinity, y1 = -Infinity;
@@ -32,6 +36,13 @@ export class Layout2D {
     svg.addEventListener('pointerdown', (e) => { if (e.target === svg || e.target.classList.contains('sheet')) this.select(null); });
   }
 
+  /// Screen position of a point of the nester's frame (mm).
+  screenOf(x, y) {
+    const m = this.root.getScreenCTM();
+    const [sx, sy] = T([x, y]);
+    return { x: m.a * sx + m.c * sy + m.e, y: m.b * sx + m.d * sy + m.f };
+  }
+
   svgPoint(e) {
     const p = this.svg.createSVGPoint();
     p.x = e.clientX;
@@ -44,27 +55,27 @@ export class Layout2D {
     const svg = this.svg;
     svg.innerHTML = '';
     const L = layout.sheet.length_mm, W = layout.sheet.width_mm;
-    const pad = Math.max(L, W) * 0.03;
-    svg.setAttribute('viewBox', `${-pad} ${-pad} ${L + 2 * pad} ${W + 2 * pad + pad}`);
+    const unit = Math.max(L, W) / 60;
+    const padX = unit * 4, padTop = unit * 3, padBottom = unit * 2;
+    svg.setAttribute('viewBox', `${-padX} ${-padTop} ${W + 2 * padX} ${L + padTop + padBottom}`);
     svg.setAttribute('preserveAspectRatio', 'xMidYMin meet');
     this.root = el('g', {}, svg);
-    el('rect', { class: 'sheet', x: 0, y: 0, width: L, height: W }, this.root);
-    // A ruler every 100 mm along the roll.
-    const unit = Math.max(L, W) / 60;
+    el('rect', { class: 'sheet', x: 0, y: 0, width: W, height: L }, this.root);
+    // The roll's width above it, a ruler every 100 mm down its length.
+    const head = el('text', { class: 'ruler', x: W / 2, y: -unit * 1.2, 'font-size': unit * 1.2, 'text-anchor': 'middle' }, this.root);
+    head.textContent = `roll ${W.toFixed(0)} mm wide · ${L.toFixed(0)} mm used`;
     for (let x = 0; x <= L + 1e-6; x += 100) {
-      el('line', { x1: x, y1: W, x2: x, y2: W + unit * 0.8, stroke: '#9aa3ad', 'stroke-width': 1, 'vector-effect': 'non-scaling-stroke' }, this.root);
-      const t = el('text', { class: 'ruler', x, y: W + unit * 2, 'font-size': unit * 1.2, 'text-anchor': 'middle' }, this.root);
-      t.textContent = x === 0 ? '0' : `${x}`;
+      el('line', { x1: -unit * 0.8, y1: x, x2: 0, y2: x, stroke: '#9aa3ad', 'stroke-width': 1, 'vector-effect': 'non-scaling-stroke' }, this.root);
+      const t = el('text', { class: 'ruler', x: -unit * 1.2, y: x, 'font-size': unit * 1.1, 'text-anchor': 'end', 'dominant-baseline': 'central' }, this.root);
+      t.textContent = `${x}`;
     }
-    const t = el('text', { class: 'ruler', x: L, y: W + unit * 3.4, 'font-size': unit * 1.2, 'text-anchor': 'end' }, this.root);
-    t.textContent = `mm (roll ${W.toFixed(0)} mm wide)`;
     this.parts = [];
     for (const part of layout.parts) {
       const g = el('g', { class: 'part' + (part.kind === 'calibration' ? ' calib' : ''), 'data-index': part.index, 'data-testid': `part-${part.index}` }, this.root);
       el('path', { d: pathOf(part.cut), fill: part.colour || '#e9ecef' }, g);
       const b = bbox(part.cut);
       const label = el('text', {}, g);
-      const pos = part.label_pos || [(b.x0 + b.x1) / 2, (b.y0 + b.y1) / 2];
+      const pos = T(part.label_pos || [(b.x0 + b.x1) / 2, (b.y0 + b.y1) / 2]);
       // Readable but inside the patch: at least ~1.6 % of the view, at most 40 % of the patch.
       const size = Math.min(Math.max(part.label_height_mm || 0, unit * 1.6), Math.min(b.w, b.h) * 0.4);
       label.setAttribute('x', pos[0]);
@@ -108,7 +119,8 @@ export class Layout2D {
     this.drag = null;
     d.g.classList.remove('dragging');
     if (Math.hypot(d.dx, d.dy) < 0.5) { d.g.removeAttribute('transform'); return; }
-    await this.move(d.part.index, d.dx, d.dy, 0, d.g);
+    // Screen (SVG) x is the nester's y and vice versa.
+    await this.move(d.part.index, d.dy, d.dx, 0, d.g);
   }
 
   async rotateSelected(deg = 90) {

@@ -30,6 +30,7 @@ const layout = new Layout2D($('layout-svg'), {
   },
   onMessage: (text, kind) => layoutMessage(text, kind),
 });
+state.layoutView = layout;
 layout.onSelect = (i) => { $('rotate').disabled = i === null; };
 
 // ---- messages ---------------------------------------------------------------------------
@@ -293,8 +294,9 @@ async function clickTool(hit, t0) {
     const body = hit.seed !== undefined ? { op: 'seed_remove', index: hit.seed } : { op: 'seed_add', point: [hit.point.x, hit.point.y, hit.point.z] };
     const c = await edit(body);
     if (!c) return;
-    // Latency: click → the new charts drawn on screen.
-    await new Promise((r) => requestAnimationFrame(() => { view.render(); requestAnimationFrame(r); }));
+    // Latency: click → the new charts drawn on screen (drawn now, shown at the next frame).
+    view.render();
+    await new Promise((r) => requestAnimationFrame(r));
     const ms = performance.now() - t0;
     state.lastSeedLatencyMs = ms;
     state.latencies.push({ ms, server_ms: c.ms, charts: c.charts });

@@ -103,6 +103,31 @@ export class View3D {
     col.needsUpdate = true;
     this.setLines(this.seamLines, c.seam_edges, 1.0015);
     this.setLines(this.hardLines, c.hard_edges, 1.003);
+    this.setTubes(c.hard_edges);
+  }
+
+  // The user's hard seams as thin red tubes (WebGL lines are one pixel wide).
+  setTubes(flat) {
+    if (this.tubes) { this.group.remove(this.tubes); this.tubes.dispose(); this.tubes = null; }
+    const n = flat.length / 2;
+    if (!n) return;
+    const geo = new THREE.CylinderGeometry(1, 1, 1, 6, 1, true);
+    this.tubes = new THREE.InstancedMesh(geo, new THREE.MeshBasicMaterial({ color: 0xff2d55 }), n);
+    const r = this.radius * 0.006;
+    const m = new THREE.Matrix4(), q = new THREE.Quaternion(), Y = new THREE.Vector3(0, 1, 0);
+    const a = new THREE.Vector3(), b = new THREE.Vector3(), d = new THREE.Vector3(), mid = new THREE.Vector3();
+    for (let i = 0; i < n; ++i) {
+      a.fromArray(this.positions, 3 * flat[2 * i]);
+      b.fromArray(this.positions, 3 * flat[2 * i + 1]);
+      d.subVectors(b, a);
+      const len = d.length();
+      q.setFromUnitVectors(Y, d.normalize());
+      mid.addVectors(a, b).multiplyScalar(0.5);
+      m.compose(mid, q, new THREE.Vector3(r, len + r, r));
+      this.tubes.setMatrixAt(i, m);
+    }
+    this.tubes.instanceMatrix.needsUpdate = true;
+    this.group.add(this.tubes);
   }
 
   // Vertex pairs as line segments, pushed a hair outwards from the centre (drawn on top).
@@ -214,9 +239,11 @@ export class View3D {
     });
     this.scene.add(root);
     this.material.transparent = true;
-    this.material.opacity = 0.25;
+    this.material.opacity = 0.18;
     this.material.depthWrite = false;
+    this.material.needsUpdate = true;
     this.seamLines.visible = this.hardLines.visible = this.markers.visible = false;
+    if (this.tubes) this.tubes.visible = false;
     const mixer = new THREE.AnimationMixer(root);
     const action = mixer.clipAction(gltf.animations[0]);
     action.play();
@@ -246,7 +273,9 @@ export class View3D {
       this.material.transparent = false;
       this.material.opacity = 1;
       this.material.depthWrite = true;
+      this.material.needsUpdate = true;
       this.seamLines.visible = this.hardLines.visible = this.markers.visible = true;
+      if (this.tubes) this.tubes.visible = true;
     }
     this.render();
   }
