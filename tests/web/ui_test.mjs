@@ -92,11 +92,13 @@ async function main() {
     await page.mouse.click(p.x, p.y);
     await page.waitForFunction((rev) => window.__coverit.charts.revision > rev && window.__coverit.lastSeedLatencyMs !== null && window.__coverit.latencies.length > 0, before.rev, { timeout: 20000 });
     await page.waitForFunction((n) => window.__coverit.latencies.length >= n, latencies.length + 1);
-    const after = await page.evaluate(() => ({ charts: window.__coverit.charts.charts, ms: window.__coverit.lastSeedLatencyMs, seeds: window.__coverit.charts.constraints.seeds.length }));
+    const after = await page.evaluate(() => ({ charts: window.__coverit.charts.charts, ms: window.__coverit.lastSeedLatencyMs, seeds: window.__coverit.charts.constraints.seeds.length,
+      parts: window.__coverit.latencies[window.__coverit.latencies.length - 1] }));
     latencies.push(after.ms);
     const shown = await page.textContent('#chart-count');
     if (after.charts !== before.charts && shown.startsWith(`${after.charts} `)) countChanged = true;
-    console.log(`     seed ${after.seeds}: ${before.charts} → ${after.charts} charts, click → charts shown ${after.ms.toFixed(1)} ms`);
+    console.log(`     seed ${after.seeds}: ${before.charts} → ${after.charts} charts, click → charts shown ${after.ms.toFixed(1)} ms ` +
+      `(request ${after.parts.request_ms.toFixed(0)} ms of which segmentation ${after.parts.server_ms.toFixed(0)} ms, redraw ${(after.parts.apply_ms + after.parts.render_ms).toFixed(0)} ms)`);
   }
   check(countChanged, 'placing a seed changed the chart count shown');
   const seeds = await page.evaluate(() => window.__coverit.charts.constraints.seeds.length);

@@ -145,8 +145,11 @@ function applyCharts(c) {
 /// One edit (or a list) → the new charts, drawn; returns the answer.
 async function edit(body) {
   if (!state.project) return null;
+  const t0 = performance.now();
   const c = await guarded(() => post(`projects/${state.project.id}/edits`, body));
+  const t1 = performance.now();
   applyCharts(c);
+  c.client_ms = { request: t1 - t0, apply: performance.now() - t1 };
   if (!$('view-layout').hidden) loadLayout();
   return c;
 }
@@ -295,11 +298,13 @@ async function clickTool(hit, t0) {
     const c = await edit(body);
     if (!c) return;
     // Latency: click → the new charts drawn on screen (drawn now, shown at the next frame).
+    const tr = performance.now();
     view.render();
+    const render = performance.now() - tr;
     await new Promise((r) => requestAnimationFrame(r));
     const ms = performance.now() - t0;
     state.lastSeedLatencyMs = ms;
-    state.latencies.push({ ms, server_ms: c.ms, charts: c.charts });
+    state.latencies.push({ ms, server_ms: c.ms, request_ms: c.client_ms.request, apply_ms: c.client_ms.apply, render_ms: render, charts: c.charts });
     $('seg-time').textContent = `click → charts ${ms.toFixed(0)} ms (segment ${c.ms.toFixed(0)} ms)`;
   } else if ((state.tool === 'ground' || state.tool === 'wall') && hit.face !== undefined) {
     await edit({ op: 'plane_add', face: hit.face, ground: state.tool === 'ground' });
