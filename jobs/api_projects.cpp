@@ -674,7 +674,9 @@ struct ProjectsApi::Impl {
   }
 
   json move(ProjectState& s, const json& b) {
-    only_fields(b, "", {"index", "dx_mm", "dy_mm", "rotate_deg"});
+    only_fields(b, "", {"index", "dx_mm", "dy_mm", "rotate_deg", "check"});
+    if (b.contains("check") && !b["check"].is_boolean()) refuse("check", "true (only check the move) or false");
+    const bool check_only = b.value("check", false);
     LayoutState& L = layout(s);
     const std::size_t i = index_field(b, "index", "", L.nesting.layout.placements.size(), "a placed part");
     const double dx = number_or(b, "dx_mm", "", -1e6, 1e6, "a distance in mm", 0);
@@ -697,7 +699,8 @@ struct ProjectsApi::Impl {
     } catch (const UserError& e) {
       throw Refused{400, "bad_request", std::string("field 'rotate_deg': ") + e.what(), json::object()};
     }
-    if (!er.accepted) {
+    if (!er.accepted || check_only) {
+      if (er.accepted) return {{"ok", true}, {"overlapping", json::array()}, {"outside", false}};
       nest::Layout cand = L.nesting.layout;
       cand.placements[i].translation = t;
       cand.placements[i].rotation_deg = rot;
@@ -711,6 +714,7 @@ struct ProjectsApi::Impl {
       nest::Layout one;
       one.placements = {cand.placements[i]};
       const bool outside = nest::check_layout(L.problem, one).outside > 0;
+      if (check_only) return {{"ok", false}, {"overlapping", overlapping}, {"outside", outside}, {"problems", er.problems}};
       throw Refused{409, overlapping.empty() ? "outside" : "overlap",
                     overlapping.empty() ? "the part would leave the sheet (margin " + std::to_string(L.problem.margin_mm) + " mm)"
                                         : "the part would overlap " + std::to_string(overlapping.size()) + " other part(s)",

@@ -268,6 +268,11 @@ TEST(ApiProjects, LayoutMoveIsCheckedRenestGuideAndSvg) {
   };
   // Part 0 dropped on part 1: refused, 409 with part 1 among the overlapping.
   const auto c0 = centre(L["parts"][0]), c1 = centre(L["parts"][1]);
+  // Checked first (nothing moves), then dropped.
+  r = d.post("/1/layout/move", {{"index", 0}, {"dx_mm", c1[0] - c0[0]}, {"dy_mm", c1[1] - c0[1]}, {"check", true}});
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_FALSE(r.json()["ok"].get<bool>());
+  EXPECT_FALSE(r.json()["overlapping"].empty());
   r = d.post("/1/layout/move", {{"index", 0}, {"dx_mm", c1[0] - c0[0]}, {"dy_mm", c1[1] - c0[1]}});
   expect_refused(r, 409, "overlap");
   const json ov = r.json()["error"]["overlapping"];
@@ -277,6 +282,11 @@ TEST(ApiProjects, LayoutMoveIsCheckedRenestGuideAndSvg) {
   expect_refused(d.post("/1/layout/move", {{"index", 0}, {"dy_mm", 1000}}), 409, "outside");
   // Into free space past the end of the strip: accepted, the strip grows.
   const double len = L["sheet"]["length_mm"];
+  r = d.post("/1/layout/move", {{"index", 0}, {"dx_mm", len + 50}, {"check", true}});
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_TRUE(r.json()["ok"].get<bool>());
+  EXPECT_EQ(d.get("/1/layout").json()["parts"][0]["translation"], L["parts"][0]["translation"]);
+  expect_refused(d.post("/1/layout/move", {{"index", 0}, {"check", "yes"}}), 400, "bad_request", "check");
   r = d.post("/1/layout/move", {{"index", 0}, {"dx_mm", len + 50}});
   ASSERT_EQ(r.status, 200) << r.body;
   const json moved = r.json();

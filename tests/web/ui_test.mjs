@@ -154,14 +154,21 @@ async function main() {
   const big = patches[0], other = patches[1];
   const g0 = grab(other), g1 = grab(big);
   let a = await screenOf(g0.x, g0.y), b = await screenOf(g1.x, g1.y);
-  const dragTo = async (p, q) => {
+  const dragTo = async (p, q, beforeDrop) => {
     await page.mouse.move(p.x, p.y);
     await page.mouse.down();
     for (let i = 1; i <= 10; ++i) await page.mouse.move(p.x + ((q.x - p.x) * i) / 10, p.y + ((q.y - p.y) * i) / 10);
+    if (beforeDrop) await beforeDrop();
     await page.mouse.up();
   };
   await clearMsg();
-  await dragTo(a, b);
+  let liveOverlap = false;
+  await dragTo(a, b, async () => {
+    // Shown while dragging, before the drop.
+    liveOverlap = await page.waitForSelector('#layout-svg .part.dragging.overlap', { timeout: 10000 }).then(() => true, () => false);
+    await page.screenshot({ path: join(out, 'layout-dragging.png') });
+  });
+  check(liveOverlap, 'the overlap is shown while dragging');
   await page.waitForFunction(() => /Refused/.test(document.querySelector('#layout-msg').textContent), null, { timeout: 10000 });
   await page.screenshot({ path: join(out, 'layout-refused.png') });
   await sleep(1200);
@@ -213,7 +220,7 @@ async function main() {
   check(unexpected.length === 0, `no errors in the browser console${unexpected.length ? ': ' + unexpected.join(' | ') : ''}`);
   const sorted = latencies.slice().sort((x, y) => x - y);
   console.log(`seed click → new charts shown: median ${sorted[Math.floor(sorted.length / 2)].toFixed(1)} ms, max ${sorted[sorted.length - 1].toFixed(1)} ms over ${sorted.length} clicks (target < 300 ms, reported, not asserted)`);
-  console.log(`screenshots: ${out}/{3d-view,layout-view,layout-refused,fold-animation,jobs}.png`);
+  console.log(`screenshots: ${out}/{3d-view,layout-view,layout-dragging,layout-refused,fold-animation,jobs}.png`);
 }
 
 let code = 0;

@@ -23,10 +23,12 @@ function bbox(pts) {
 }
 
 export class Layout2D {
-  /// onMove(index, dx, dy, rotate) → Promise of the new layout (throws ApiError on refusal).
-  constructor(svg, { onMove, onMessage }) {
+  /// onMove(index, dx, dy, rotate) → Promise of the new layout (throws ApiError on refusal);
+  /// onCheck(index, dx, dy) → Promise of {ok, overlapping} (nothing moves).
+  constructor(svg, { onMove, onCheck, onMessage }) {
     this.svg = svg;
     this.onMove = onMove;
+    this.onCheck = onCheck;
     this.onMessage = onMessage;
     this.layout = null;
     this.selected = null;
@@ -111,6 +113,27 @@ export class Layout2D {
     this.drag.dx = p.x - this.drag.x0;
     this.drag.dy = p.y - this.drag.y0;
     this.drag.g.setAttribute('transform', `translate(${this.drag.dx} ${this.drag.dy})`);
+    this.liveCheck();
+  }
+
+  // While dragging: asks the daemon (one request at a time) whether the part may go
+  // here, and shows the overlap in red.
+  async liveCheck() {
+    const d = this.drag;
+    if (!d || !this.onCheck || d.checking) return;
+    d.checking = true;
+    const at = [d.dx, d.dy];
+    try {
+      const r = await this.onCheck(d.part.index, at[1], at[0]);
+      if (this.drag !== d) return;
+      for (const g of this.parts) g?.classList.remove('overlap');
+      if (!r.ok) {
+        d.g.classList.add('overlap');
+        for (const j of r.overlapping) this.parts[j]?.classList.add('overlap');
+      }
+    } catch { /* the drop reports it */ }
+    d.checking = false;
+    if (this.drag === d && (d.dx !== at[0] || d.dy !== at[1])) this.liveCheck();
   }
 
   async pointerUp() {
@@ -118,6 +141,7 @@ export class Layout2D {
     if (!d) return;
     this.drag = null;
     d.g.classList.remove('dragging');
+    for (const g of this.parts) g?.classList.remove('overlap');
     if (Math.hypot(d.dx, d.dy) < 0.5) { d.g.removeAttribute('transform'); return; }
     // Screen (SVG) x is the nester's y and vice versa.
     await this.move(d.part.index, d.dy, d.dx, 0, d.g);

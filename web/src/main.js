@@ -28,6 +28,7 @@ const layout = new Layout2D($('layout-svg'), {
     showLayout(L);
     return L;
   },
+  onCheck: (index, dx, dy) => post(`projects/${state.project.id}/layout/move`, { index, dx_mm: dx, dy_mm: dy, check: true }),
   onMessage: (text, kind) => layoutMessage(text, kind),
 });
 state.layoutView = layout;
@@ -241,7 +242,7 @@ canvas.addEventListener('pointerdown', (e) => {
     if (hit && hit.face !== undefined) addStrokePoint(hit);
     return;
   }
-  stroke = { click: hit, t0: performance.now() };
+  stroke = { click: hit };
 });
 canvas.addEventListener('pointermove', (e) => {
   if (!stroke || stroke.click !== undefined) return;
@@ -266,7 +267,8 @@ canvas.addEventListener('pointerup', async () => {
   stroke = null;
   if (!s) return;
   view.setStroke(null);
-  if (s.click !== undefined) return clickTool(s.click, s.t0);
+  // A click happens at the release: the latency counts from here.
+  if (s.click !== undefined) return clickTool(s.click, performance.now());
   if (state.tool === 'seam' && s.verts.length >= 2) await edit({ op: 'seam_add', points: s.verts });
   else if (state.tool === 'smooth' && s.points.length) await edit({ edits: s.points.map((p) => ({ op: 'smooth_add', point: p, radius_mm: Number($('brush').value) })) });
   else if (state.tool === 'erase' && s.points.length) await eraseSeams(s.points);
