@@ -12,6 +12,8 @@
 #include <numbers>
 #include <optional>
 #include <set>
+#include <thread>
+#include <atomic>
 
 #include <nlohmann/json.hpp>
 
@@ -184,7 +186,17 @@ struct ProjectState {
   std::uint64_t revision = 1;  // +1 on every change of the charts
   std::vector<Project> undo, redo;
   std::optional<LayoutState> layout;
-  json print = nullptr;  // the last print's summary
+  // The print runs on its own thread (tens of seconds on the bunny) and never holds `mu`
+  // while it works; `print` is its state: idle, running (stage, fraction), done (the
+  // summary), failed (error). Guarded by mu.
+  json print = {{"state", "idle"}};
+  std::thread print_thread;
+  std::atomic<bool> print_cancel{false};
+
+  ~ProjectState() {
+    print_cancel = true;
+    if (print_thread.joinable()) print_thread.join();
+  }
 };
 
 Material project_material(const Project& p) {
@@ -724,66 +736,100 @@ struct ProjectsApi::Impl {
     return layout_json(s);
   }
 
-  json print(ProjectState& s, const json& b) {
-    only_fields(b, "", {"offset_mm", "simplify_faces", "groove_width_mm", "groove_depth_mm", "voxel_mm"});
-    const Material m = project_material(s.project);
+  struct PrintRequest {
     OffsetOptions off;
-    off.thickness_mm = number_or(b, "offset_mm", "", 0.01, 50, "the offset (material thickness) in mm, 0.01..50", m.thickness_mm);
-    off.voxel_mm = number_or(b, "voxel_mm", "", 0, 50, "the offset grid spacing in mm (0 = automatic)", 0);
-    const double target = number_or(b, "simplify_faces", "", 0, 1e7, "a face count (0 = no simplification)", 0);
-    EtchOptions eo;
-    eo.width_mm = number_or(b, "groove_width_mm", "", 0.05, 20, "the groove width in mm, > 0", 0.8);
-    eo.depth_mm = number_or(b, "groove_depth_mm", "", 0, 20, "the groove depth in mm (0 = no grooves)", 0.6);
+    EtchOptions etch;
+    double simplify_faces = 0;
+    std::vector<std::uint32_t> chart_of_face;
+    std::string up;
+    std::uint64_t revision = 0;
+  };
+
+  // Checks the options and starts the print on the project's thread → 202.
+  json start_print(ProjectState& s, const json& b) {
+    only_fields(b, "", {"offset_mm", "simplify_faces", "groove_width_mm", "groove_depth_mm", "voxel_mm"});
+    if (s.print.value("state", "") == "running") throw Refused{409, "conflict", "a print of this project is being made", json::object()};
+    const Material m = project_material(s.project);
+    PrintRequest q;
+    q.off.thickness_mm = number_or(b, "offset_mm", "", 0.01, 50, "the offset (material thickness) in mm, 0.01..50", m.thickness_mm);
+    q.off.voxel_mm = number_or(b, "voxel_mm", "", 0, 50, "the offset grid spacing in mm (0 = automatic)", 0);
+    q.simplify_faces = number_or(b, "simplify_faces", "", 0, 1e7, "a face count (0 = no simplification)", 0);
+    q.etch.width_mm = number_or(b, "groove_width_mm", "", 0.05, 20, "the groove width in mm, > 0", 0.8);
+    q.etch.depth_mm = number_or(b, "groove_depth_mm", "", 0, 20, "the groove depth in mm (0 = no grooves)", 0.6);
+    q.chart_of_face = s.seg.chart_of_face;
+    q.up = s.project.up.empty() ? "+z" : s.project.up;
+    q.revision = s.revision;
+    if (s.print_thread.joinable()) s.print_thread.join();  // the previous one has ended
+    s.print_cancel = false;
+    s.print = {{"state", "running"}, {"stage", "offset"}, {"fraction", 0.0}, {"revision", s.revision}, {"started_ms", now_ms()}};
+    ProjectState* ps = &s;  // the thread is joined before the state goes
+    s.print_thread = std::thread([ps, q = std::move(q)]() mutable { run_print(*ps, std::move(q)); });
+    return s.print;
+  }
+
+  // The print itself (off the lock): offset, simplification, grooves, written standing up.
+  static void run_print(ProjectState& s, PrintRequest q) {
     const auto t0 = std::chrono::steady_clock::now();
+    ProgressFn progress = [&s](std::string_view stage, double f) {
+      std::lock_guard lock(s.mu);
+      s.print["stage"] = std::string(stage);
+      s.print["fraction"] = f;
+      return !s.print_cancel.load();
+    };
     json out;
     std::vector<std::string> diag;
-    Mesh printed;
     try {
-      OffsetResult o = inward_offset(s.mesh, off);
+      q.off.progress = progress;
+      OffsetResult o = inward_offset(s.mesh, q.off);
       for (const auto& d : o.diagnostics) diag.push_back(d);
       out["offset_faces"] = o.mesh.num_faces();
       out["offset_ok"] = o.ok();
-      printed = o.mesh;
-      if (target >= 4 && target < static_cast<double>(printed.num_faces())) {
+      Mesh printed = o.mesh;
+      if (q.simplify_faces >= 4 && q.simplify_faces < static_cast<double>(printed.num_faces())) {
+        progress("simplify", 0);
         SimplifyOptions so;
-        so.target_faces = static_cast<std::size_t>(target);
+        so.target_faces = static_cast<std::size_t>(q.simplify_faces);
         so.check_self_intersections = false;
+        so.progress = progress;
         const SimplifyResult sr = simplify(printed, so);
         printed = sr.mesh;
         out["simplified_faces"] = printed.num_faces();
         out["simplify_error_mm"] = sr.estimated_error_mm;
       }
-      if (eo.depth_mm > 0 && o.ok()) {
+      out["grooves"] = nullptr;
+      if (q.etch.depth_mm > 0 && o.ok()) {
         SeamTransferOptions st;
-        st.offset_mm = off.thickness_mm;
-        const SeamTransferResult seams = transfer_seams(s.mesh, chart_seams(s.mesh, s.seg.chart_of_face), printed, st);
-        EtchResult er = etch_grooves(printed, seams.seams, eo);
+        st.offset_mm = q.off.thickness_mm;
+        st.progress = progress;
+        const SeamTransferResult seams = transfer_seams(s.mesh, chart_seams(s.mesh, q.chart_of_face), printed, st);
+        q.etch.progress = progress;
+        EtchResult er = etch_grooves(printed, seams.seams, q.etch);
         for (const auto& d : er.diagnostics) diag.push_back(d);
         if (er.ok()) {
           printed = er.mesh;
-          out["grooves"] = {{"width_mm", eo.width_mm}, {"depth_mm", eo.depth_mm}, {"seam_length_mm", er.seam_length_mm}};
+          out["grooves"] = {{"width_mm", q.etch.width_mm}, {"depth_mm", q.etch.depth_mm}, {"seam_length_mm", er.seam_length_mm}};
         } else {
           diag.push_back("the etched print failed its check: written without grooves");
-          out["grooves"] = nullptr;
         }
-      } else {
-        out["grooves"] = nullptr;
       }
-    } catch (const UserError& e) {
-      throw Refused{422, "print_failed", e.what(), json::object()};
+      if (printed.faces.empty()) throw UserError("print", 0, "the offset left no surface (offset too thick for the model?)");
+      const Mesh standing = stand_up(printed, parse_up_direction(q.up).value());
+      save_mesh(standing, s.dir / "print.stl");
+      save_mesh(standing, s.dir / "print.3mf");
+      out["state"] = "done";
+      out["faces"] = standing.num_faces();
+      out["offset_mm"] = q.off.thickness_mm;
+      out["files"] = {"print.stl", "print.3mf"};
+      out["diagnostics"] = diag;
+      out["ms"] = ms_since(t0);
+      out["revision"] = q.revision;
+    } catch (const Cancelled&) {
+      out = {{"state", "failed"}, {"error", "cancelled"}, {"revision", q.revision}};
+    } catch (const std::exception& e) {
+      out = {{"state", "failed"}, {"error", e.what()}, {"revision", q.revision}};
     }
-    if (printed.faces.empty()) throw Refused{422, "print_failed", "the offset left no surface (offset too thick for the model?)", json::object()};
-    const Mesh standing = stand_up(printed, parse_up_direction(s.project.up.empty() ? "+z" : s.project.up).value());
-    save_mesh(standing, s.dir / "print.stl");
-    save_mesh(standing, s.dir / "print.3mf");
-    out["faces"] = standing.num_faces();
-    out["offset_mm"] = off.thickness_mm;
-    out["files"] = {"print.stl", "print.3mf"};
-    out["diagnostics"] = diag;
-    out["ms"] = ms_since(t0);
-    out["revision"] = s.revision;
+    std::lock_guard lock(s.mu);
     s.print = out;
-    return out;
   }
 
   std::string layout_svg(ProjectState& s) {
@@ -941,7 +987,8 @@ void ProjectsApi::register_routes(httplib::Server& srv) {
     write_file_atomically(s.dir / "guide.glb", glb);
     res.set_content(glb, "model/gltf-binary");
   }));
-  srv.Post(R"(/api/v1/projects/([^/]+)/print)", on_project([&I](ProjectState& s, const Req& req, Res& res) { reply(res, 200, I.print(s, parse_body(req))); }));
+  srv.Post(R"(/api/v1/projects/([^/]+)/print)", on_project([&I](ProjectState& s, const Req& req, Res& res) { reply(res, 202, I.start_print(s, parse_body(req))); }));
+  srv.Get(R"(/api/v1/projects/([^/]+)/print)", on_project([](ProjectState& s, const Req&, Res& res) { reply(res, 200, s.print); }));
   srv.Get(R"(/api/v1/projects/([^/]+)/files/([^/]+))", on_project([](ProjectState& s, const Req& req, Res& res) {
     const std::string name = req.matches[2];
     static const std::set<std::string> allowed = {"print.stl", "print.3mf", "guide.glb", "project.json"};

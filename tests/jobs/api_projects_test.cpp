@@ -330,9 +330,21 @@ TEST(ApiProjects, PrintAndSendACutThatFinishes) {
   expect_refused(d.get("/1/files/print.stl"), 404, "not_found");
   expect_refused(d.post("/1/send", {{"kind", "print"}, {"device", "print-a"}}), 409, "no_print");
   expect_refused(d.post("/1/send", {{"kind", "print"}, {"device", "cut-a"}}), 400, "bad_request");
+  EXPECT_EQ(d.get("/1/print").json()["state"], "idle");
   HttpReply r = d.post("/1/print", {{"offset_mm", 2}, {"groove_width_mm", 1}, {"groove_depth_mm", 0.5}});
-  ASSERT_EQ(r.status, 200) << r.body;
-  EXPECT_GT(r.json()["faces"].get<int>(), 12);
+  ASSERT_EQ(r.status, 202) << r.body;
+  EXPECT_EQ(r.json()["state"], "running");
+  // The project answers while the print is made (it runs off the project's lock).
+  EXPECT_EQ(d.get("/1").status, 200);
+  json pr;
+  for (int i = 0; i < 600; ++i) {
+    pr = d.get("/1/print").json();
+    if (pr["state"] != "running") break;
+    std::this_thread::sleep_for(100ms);
+  }
+  ASSERT_EQ(pr["state"], "done") << pr.dump();
+  EXPECT_GT(pr["faces"].get<int>(), 12);
+  EXPECT_EQ(d.get("/1").json()["print"]["state"], "done");
   r = d.get("/1/files/print.stl");
   ASSERT_EQ(r.status, 200);
   const Mesh stl = read_stl(r.body, "print.stl").mesh;

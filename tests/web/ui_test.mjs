@@ -6,7 +6,7 @@
 // the layout (onto another: refused; into free space: moved), plays the fold animation,
 // and sends a cut to the simulated cutter, which finishes. Screenshots go to --out.
 //
-//   node tests/web/ui_test.mjs --coveritd BIN --web-dir DIR --models-dir DIR --web-src web/ --out DIR
+//   node tests/web/ui_test.mjs --coveritd BIN --web-dir DIR --models-dir DIR --web-src web/ --out DIR [--with-print 1]
 import { spawn } from 'node:child_process';
 import { createRequire } from 'node:module';
 import { existsSync, mkdirSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
@@ -214,6 +214,16 @@ async function main() {
   check(job && job.kind === 'cut' && job.progress.paths_acked === job.progress.paths_total && job.progress.paths_total > 0,
     `cut job ${job?.id} done on the simulated cutter (${job?.progress.paths_acked}/${job?.progress.paths_total} paths)`);
   await page.screenshot({ path: join(out, 'jobs.png') });
+
+  // The print (off in ctest: the offset of the bunny takes ~10–50 s on 2 cores): --with-print 1.
+  if (args['with-print']) {
+    await page.fill('#simplify', '3000');
+    await page.click('#make-print');
+    await page.waitForSelector('#print-files button', { timeout: 300000 });
+    const pr = await page.textContent('#print-result');
+    check(/faces/.test(pr), `print made: ${pr}`);
+    await page.screenshot({ path: join(out, 'print.png') });
+  }
 
   // The refused drop's 409 is logged by the browser as a failed resource: expected.
   const unexpected = consoleErrors.filter((e) => !/status of 409/.test(e));

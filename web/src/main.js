@@ -98,6 +98,7 @@ async function openProject(id) {
   view.setMesh(m, p.project.mesh.up || '+y');
   applyCharts(m);
   syncControls(p);
+  showPrint(p.print);
   $('project-select').value = id;
   if (!$('view-layout').hidden) await loadLayout();
   updateAnimPatches();
@@ -408,10 +409,18 @@ $('make-print').addEventListener('click', async () => {
     const body = { offset_mm: Number($('offset').value), groove_width_mm: Number($('groove-w').value), groove_depth_mm: Number($('groove-d').value) };
     const faces = Number($('simplify').value);
     if (faces > 0) body.simplify_faces = faces;
-    const r = await guarded(() => post(`projects/${state.project.id}/print`, body));
+    const id = state.project.id;
+    let r = await guarded(() => post(`projects/${id}/print`, body));
+    // Made in the background: follow it.
+    while (r.state === 'running') {
+      b.textContent = `Making the print… ${r.stage || ''} ${Math.round((r.fraction || 0) * 100)} %`;
+      await new Promise((res) => setTimeout(res, 700));
+      r = await get(`projects/${id}/print`);
+    }
+    if (r.state === 'failed') throw new Error('print: ' + r.error);
     showPrint(r);
-  } catch {
-    $('print-result').textContent = '';
+  } catch (e) {
+    $('print-result').textContent = e.message || '';
   } finally {
     b.disabled = false;
     b.textContent = 'Make print';
@@ -419,7 +428,7 @@ $('make-print').addEventListener('click', async () => {
 });
 
 function showPrint(r) {
-  if (!r) { $('print-result').textContent = ''; $('print-files').innerHTML = ''; return; }
+  if (!r || r.state !== 'done') { $('print-result').textContent = ''; $('print-files').innerHTML = ''; return; }
   const simp = r.simplified_faces ? ` · simplified to ${r.simplified_faces} (≈${r.simplify_error_mm.toFixed(2)} mm)` : '';
   const g = r.grooves ? ` · grooves ${r.grooves.width_mm} × ${r.grooves.depth_mm} mm` : ' · no grooves';
   $('print-result').textContent = `${r.faces} faces, offset ${r.offset_mm} mm${simp}${g} · ${(r.ms / 1000).toFixed(1)} s`;
