@@ -404,7 +404,7 @@ $('make-print').addEventListener('click', async () => {
   const b = $('make-print');
   b.disabled = true;
   b.textContent = 'Making the print…';
-  $('print-result').textContent = 'Offsetting inward, simplifying and etching the grooves: this takes a few seconds.';
+  $('print-result').textContent = 'Offsetting inward, simplifying and etching the grooves: up to a minute on a detailed model.';
   try {
     const body = { offset_mm: Number($('offset').value), groove_width_mm: Number($('groove-w').value), groove_depth_mm: Number($('groove-d').value) };
     const faces = Number($('simplify').value);
@@ -429,9 +429,14 @@ $('make-print').addEventListener('click', async () => {
 
 function showPrint(r) {
   if (!r || r.state !== 'done') { $('print-result').textContent = ''; $('print-files').innerHTML = ''; return; }
-  const simp = r.simplified_faces ? ` · simplified to ${r.simplified_faces} (≈${r.simplify_error_mm.toFixed(2)} mm)` : '';
-  const g = r.grooves ? ` · grooves ${r.grooves.width_mm} × ${r.grooves.depth_mm} mm` : ' · no grooves';
-  $('print-result').textContent = `${r.faces} faces, offset ${r.offset_mm} mm${simp}${g} · ${(r.ms / 1000).toFixed(1)} s`;
+  const n = (v) => Number(v).toLocaleString('en-US');
+  const lines = [`Offset ${r.offset_mm} mm: ${n(r.offset_faces)} faces`];
+  if (r.simplified_faces) lines.push(`Simplified: ${n(r.simplified_faces)} faces (error ≈ ${r.simplify_error_mm.toFixed(2)} mm)`);
+  lines.push(r.grooves ? `Grooves ${r.grooves.width_mm} × ${r.grooves.depth_mm} mm along ${r.grooves.seam_length_mm.toFixed(0)} mm of seams` : 'No grooves');
+  lines.push(`Print: ${n(r.faces)} faces, made in ${(r.ms / 1000).toFixed(1)} s`);
+  const box = $('print-result');
+  box.innerHTML = '';
+  for (const l of lines) { const d = document.createElement('div'); d.textContent = l; box.append(d); }
   const files = $('print-files');
   files.innerHTML = '';
   for (const f of r.files) {
