@@ -203,6 +203,59 @@ Material project_material(const Project& p) {
   return apply_overrides(find_material(p.material), p.material_overrides, "project material");
 }
 
+// Colours that stay put across edits: a chart keeps the colour of the previous chart it
+// shares most faces with (largest charts first, each old colour once) unless a
+// neighbour already has it; the others take the fresh colouring's colour, or else the
+// candidate farthest (CIEDE2000) from their coloured neighbours.
+std::vector<Rgb8> stable_colours(const Adjacency& adj, const std::vector<Rgb8>& fresh, const SegmentResult& now,
+                                 const SegmentResult& before, const std::vector<Rgb8>& before_colours) {
+  const std::size_t k = fresh.size();
+  if (before.chart_of_face.size() != now.chart_of_face.size() || before_colours.empty()) return fresh;
+  const std::size_t ko = before_colours.size();
+  std::vector<std::map<std::uint32_t, std::size_t>> overlap(k);
+  for (std::size_t f = 0; f < now.chart_of_face.size(); ++f)
+    if (before.chart_of_face[f] < ko) ++overlap[now.chart_of_face[f]][before.chart_of_face[f]];
+  std::vector<std::size_t> order(k);
+  for (std::size_t i = 0; i < k; ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return now.charts[a].faces > now.charts[b].faces; });
+  std::vector<Rgb8> out(k);
+  std::vector<char> done(k, 0), claimed(ko, 0);
+  auto clashes = [&](std::size_t c, const Rgb8& col) {
+    for (int n : adj[c])
+      if (done[static_cast<std::size_t>(n)] && out[static_cast<std::size_t>(n)] == col) return true;
+    return false;
+  };
+  for (std::size_t c : order) {
+    std::uint32_t best = 0;
+    std::size_t most = 0;
+    for (const auto& [o, n] : overlap[c])
+      if (n > most) most = n, best = o;
+    if (most > 0 && !claimed[best] && !clashes(c, before_colours[best])) {
+      out[c] = before_colours[best];
+      claimed[best] = 1;
+      done[c] = 1;
+    }
+  }
+  std::vector<Rgb8> candidates = fresh;
+  candidates.insert(candidates.end(), before_colours.begin(), before_colours.end());
+  for (std::size_t c : order) {
+    if (done[c]) continue;
+    Rgb8 pick = fresh[c];
+    if (clashes(c, pick)) {
+      double best = -1;
+      for (const Rgb8& cand : candidates) {
+        double m = 1e9;
+        for (int n : adj[c])
+          if (done[static_cast<std::size_t>(n)]) m = std::min(m, ciede2000(srgb_to_lab(cand), srgb_to_lab(out[static_cast<std::size_t>(n)])));
+        if (m > best) best = m, pick = cand;
+      }
+    }
+    out[c] = pick;
+    done[c] = 1;
+  }
+  return out;
+}
+
 // Re-segments s with project p (warm through the session); on success p becomes the
 // project. Throws Refused (400) for a UserError of the segmentation, leaving s as it was.
 void resegment(ProjectState& s, const Project& p) {
@@ -230,7 +283,7 @@ void resegment(ProjectState& s, const Project& p) {
   ColourOptions co;
   co.levels = 5;
   co.max_rounds = 200;
-  s.colours = colour_graph(adj, co).colour;
+  s.colours = stable_colours(adj, colour_graph(adj, co).colour, r, s.seg, s.colours);
   s.colour_ms = ms_since(t1);
   s.seg = std::move(r);
   s.project = p;

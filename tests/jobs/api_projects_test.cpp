@@ -8,6 +8,7 @@
 // naming the field, nothing changed).
 #include <gtest/gtest.h>
 
+#include <map>
 #include <set>
 #include <thread>
 
@@ -199,6 +200,32 @@ TEST(ApiProjects, EditsResegmentAtOnceWithUndoAndRedo) {
   const auto seams = edge_set(c["seam_edges"]);
   EXPECT_GE(hard.size(), chain.size() - 1);
   for (const auto& e : hard) EXPECT_TRUE(seams.count(e)) << "hard edge " << e.first << "-" << e.second << " is crossed by a chart";
+
+  // Adjacent charts never share a colour, and the colours stay put: most charts keep theirs.
+  {
+    std::set<std::pair<std::size_t, std::size_t>> adjacent;
+    const auto cf = c["chart_of_face"].get<std::vector<std::size_t>>();
+    const auto ix = idx.get<std::vector<int>>();
+    std::map<std::pair<int, int>, std::vector<std::size_t>> faces_of_edge;
+    for (std::size_t f = 0; f < cf.size(); ++f)
+      for (int k = 0; k < 3; ++k) {
+        const int a = ix[3 * f + k], b = ix[3 * f + (k + 1) % 3];
+        faces_of_edge[{std::min(a, b), std::max(a, b)}].push_back(f);
+      }
+    for (const auto& e : seams) {
+      const auto& fs = faces_of_edge[e];
+      if (fs.size() == 2 && cf[fs[0]] != cf[fs[1]]) adjacent.insert({std::min(cf[fs[0]], cf[fs[1]]), std::max(cf[fs[0]], cf[fs[1]])});
+    }
+    ASSERT_FALSE(adjacent.empty());
+    for (const auto& [a, b] : adjacent) EXPECT_NE(c["colours"][a], c["colours"][b]) << "charts " << a << " and " << b;
+    const json again = d.post("/1/edits", {{"op", "weights"}, {"smoothness", 0.5}}).json();  // same options: same charts
+    std::size_t same = 0;
+    const auto cf2 = again["chart_of_face"].get<std::vector<std::size_t>>();
+    for (std::size_t f = 0; f < cf.size(); ++f) same += again["colours"][cf2[f]] == c["colours"][cf[f]];
+    EXPECT_GT(same, cf.size() * 9 / 10) << "colours of faces that kept their chart changed";
+    ASSERT_EQ(d.post("/1/undo", json::object()).status, 200);
+    c = d.get("/1/charts").json();
+  }
 
   // Bad edits: 400 naming the field, nothing changes.
   const std::uint64_t rev = c["revision"];
