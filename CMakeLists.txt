@@ -41,6 +41,7 @@ add_subdirectory(jobs)
 add_subdirectory(simulators)
 add_subdirectory(cli)
 add_subdirectory(dist)
+add_subdirectory(web)
 
 if(COVERIT_BUILD_TESTS)
   enable_testing()
