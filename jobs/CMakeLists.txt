@@ -12,6 +12,7 @@ add_library(coverit_jobs STATIC
   spool.cpp
   store.cpp
   config.cpp
+  sim_faults.cpp
   execute.cpp
   controller.cpp
   api_server.cpp

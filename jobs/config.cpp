@@ -34,7 +34,7 @@ DaemonConfig parse_config(const std::string& text, const std::string& file) {
   DaemonConfig c;
   auto field = [&](const char* name) -> const nlohmann::json* { return j.contains(name) ? &j[name] : nullptr; };
   const std::set<std::string> known = {"port", "bind", "data_dir", "dry_run", "sim_speed", "max_body_mb", "prepare_threads",
-                                       "cutter_profiles", "printer_profiles", "devices"};
+                                       "cutter_profiles", "printer_profiles", "devices", "sim_faults"};
   for (const auto& [k, v] : j.items())
     if (!known.count(k)) throw UserError(file, 0, "unknown field '" + k + "'");
   if (auto* p = field("port")) {
@@ -65,6 +65,7 @@ DaemonConfig parse_config(const std::string& text, const std::string& file) {
     if (!p->is_number_integer() || p->get<long>() < 0 || p->get<long>() > 256) throw UserError(file, 0, "field 'prepare_threads': an integer 0..256");
     c.prepare_threads = p->get<unsigned>();
   }
+  if (auto* p = field("sim_faults")) c.sim_faults = parse_sim_faults(*p, file);
   if (auto* p = field("cutter_profiles")) {
     if (!p->is_string()) throw UserError(file, 0, "field 'cutter_profiles': a folder name");
     c.cutter_profiles = p->get<std::string>();

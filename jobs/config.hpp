@@ -7,6 +7,7 @@
 //    "sim_speed": 50,                   simulators run this many times faster than real
 //    "max_body_mb": 64,                 larger requests get 413
 //    "prepare_threads": 0,              0: one per core
+//    "sim_faults": {...},               dry runs only: simulator fault injection (jobs/sim_faults.hpp)
 //    "devices": {"cutter-a": {"profile": "silhouette-cameo-4", "port": "/dev/ttyUSB0"},
 //                "cutter-b": "sim:graphtec-ce6000-hpgl",
 //                "printer-a": {"profile": "generic-marlin2", "port": "sim"}}}
@@ -15,6 +16,8 @@
 #include <filesystem>
 #include <string>
 #include <vector>
+
+#include "jobs/sim_faults.hpp"
 
 namespace coverit::jobs {
 
@@ -37,6 +40,7 @@ struct DaemonConfig {
   std::filesystem::path cutter_profiles;   ///< empty: the shipped profiles
   std::filesystem::path printer_profiles;  ///< empty: the shipped profiles
   std::vector<DeviceConfig> devices;
+  SimFaultConfig sim_faults;           ///< fault injection into the simulators (off unless configured)
 };
 
 /// Throws UserError naming the file and the field on anything malformed, an unknown

@@ -15,7 +15,10 @@ bool set_state(Job& j, JobState to) {
 }  // namespace
 
 Controller::Controller(Store& store, const Spool& spool, std::vector<DeviceConfig> devices, ControllerOptions options)
-    : store_(store), spool_(spool), devices_(std::move(devices)), options_(std::move(options)) {}
+    : store_(store), spool_(spool), devices_(std::move(devices)), options_(std::move(options)) {
+  if (options_.sim_faults.enabled)
+    fault_log_ = std::make_unique<FaultLog>(options_.fault_log.empty() ? options_.work_root.parent_path() / "sim_faults.jsonl" : options_.fault_log);
+}
 
 Controller::~Controller() { stop(); }
 
@@ -176,6 +179,10 @@ void Controller::run(Job job) {
   ctx.printer_profiles = options_.printer_profiles;
   ctx.spool = &spool_;
   ctx.control = control.get();
+  if (options_.sim_faults.enabled) {
+    ctx.sim_faults = &options_.sim_faults;
+    ctx.fault_log = fault_log_.get();
+  }
   auto last_write = std::chrono::steady_clock::now() - std::chrono::hours(1);
   std::size_t last_paths = job.progress.paths_acked;
   ctx.on_progress = [&](const Progress& p) {

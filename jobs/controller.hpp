@@ -29,6 +29,8 @@ struct ControllerOptions {
   std::filesystem::path cutter_profiles;   ///< empty: the shipped ones
   std::filesystem::path printer_profiles;  ///< empty: the shipped ones
   std::chrono::milliseconds idle_wait{500};  ///< an idle worker re-reads its queue at least this often (ms)
+  SimFaultConfig sim_faults;               ///< fault injection into the simulators (jobs/sim_faults.hpp)
+  std::filesystem::path fault_log;         ///< where injected faults are logged (empty: work_root/../sim_faults.jsonl)
 };
 
 /// The outcome of a user operation: http 200 with the job, or an error code and message.
@@ -90,6 +92,7 @@ private:
   Store& store_;
   const Spool& spool_;
   std::vector<DeviceConfig> devices_;
+  std::unique_ptr<FaultLog> fault_log_;  // with options.sim_faults
   ControllerOptions options_;
   mutable std::mutex mu_;  // guards the maps below and every pick-and-mark of a queued job
   std::condition_variable cv_;

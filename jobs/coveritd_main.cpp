@@ -52,6 +52,8 @@ int run_daemon(const Args& a) {
   co.prepare_threads = c.prepare_threads;
   co.cutter_profiles = c.cutter_profiles;
   co.printer_profiles = c.printer_profiles;
+  co.sim_faults = c.sim_faults;
+  co.fault_log = c.data_dir / "sim_faults.jsonl";
   Controller controller(store, spool, c.devices, co);
   ApiOptions ao;
   ao.bind = c.bind;

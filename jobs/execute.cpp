@@ -115,6 +115,7 @@ ExecResult run_cut_job(const Job& job, const ExecContext& ctx) {
       so.speed_factor = ctx.sim_speed;
       so.backpressure = profile.buffer.fill == devices::FlowControl::Enq || profile.buffer.fill == devices::FlowControl::None;
       if (profile.buffer.fill == devices::FlowControl::XonXoff && profile.serial) so.line_baud = profile.serial->baud;
+      if (ctx.sim_faults) apply_sim_faults(*ctx.sim_faults, job, ctx.device.name, ctx.fault_log, so);
       server = simulators::SimServer::on_pty(profile, so);
       port = server->path();
     }
@@ -237,6 +238,8 @@ ExecResult run_print_job(const Job& job, const ExecContext& ctx) {
       simulators::MarlinSimOptions so;
       so.speed_factor = ctx.sim_speed;
       so.dtr_reset = profile.serial.dtr_reset;
+      if (ctx.sim_faults)
+        apply_sim_faults(*ctx.sim_faults, job, ctx.device.name, ctx.fault_log, program.lines.size() - from_line + 16, so);
       server = simulators::MarlinSimServer::on_pty(profile, so);
       port = server->path();
     }

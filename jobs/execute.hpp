@@ -13,6 +13,7 @@
 #include "devices/driver/marlin_driver.hpp"
 #include "jobs/config.hpp"
 #include "jobs/job.hpp"
+#include "jobs/sim_faults.hpp"
 #include "jobs/spool.hpp"
 
 namespace coverit::jobs {
@@ -59,6 +60,8 @@ struct ExecContext {
   double timeout_s = 6 * 3600;         ///< the whole run must end by then, s
   const Spool* spool = nullptr;
   RunControl* control = nullptr;
+  const SimFaultConfig* sim_faults = nullptr;  ///< fault injection into the simulator (null: none)
+  FaultLog* fault_log = nullptr;              ///< where injected faults are logged (null: nowhere)
   /// Called from the run's thread when progress changes.
   std::function<void(const Progress&)> on_progress;
 };

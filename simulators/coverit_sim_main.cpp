@@ -42,6 +42,10 @@ int main(int argc, char** argv) {
   app.add_flag("--ignore-flow-control", ignore_flow, "Fault: never push back");
   app.add_option("--stall-after", stall_after, "Fault: stop after N bytes");
   app.add_option("--disconnect-after", disconnect_after, "Fault: hang up after N bytes");
+  double stall_s = 0, corrupt_replies = 0, lose_replies = 0;
+  app.add_option("--stall-s", stall_s, "Fault: with --stall-after, the stall ends after this many seconds (0: never)");
+  app.add_option("--corrupt-replies", corrupt_replies, "Cutters, fault: probability that a reply has one bit flipped");
+  app.add_option("--lose-replies", lose_replies, "Cutters, fault: probability that a reply is lost");
   app.add_flag("--no-media", no_media, "Report no media loaded");
   app.add_option("--seconds", seconds, "Exit after this many seconds (0: run until a signal)");
   double latency_ms = 0, corrupt = 0;
@@ -82,6 +86,9 @@ int main(int argc, char** argv) {
     o.faults.ignore_flow_control = ignore_flow;
     if (stall_after) o.faults.stall_after_bytes = stall_after;
     if (disconnect_after) o.faults.disconnect_after_bytes = disconnect_after;
+    o.faults.stall_s = stall_s;
+    o.faults.corrupt_reply_probability = corrupt_replies;
+    o.faults.lose_reply_probability = lose_replies;
     auto server = pty ? simulators::SimServer::on_pty(profile, o) : simulators::SimServer::on_tcp(profile, o, tcp_port);
     std::cout << server->address() << std::endl;
     std::signal(SIGINT, on_signal);

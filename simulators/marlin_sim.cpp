@@ -107,6 +107,9 @@ struct MarlinSim::Impl {
     return "Marlin 1.1.6";
   }
 
+  void fault(std::string_view kind) const {
+    if (opt.faults.on_fault) opt.faults.on_fault(kind);
+  }
   bool chance(double p) { return p > 0 && std::uniform_real_distribution<double>(0, 1)(rng) < p; }
   char corrupt(char c) {
     const int delta = std::uniform_int_distribution<int>(1, 255)(rng);
@@ -122,6 +125,7 @@ struct MarlinSim::Impl {
         b = corrupt(c);
         out_line_corrupted = true;
         ++self.stats_.corrupted_out;
+        fault("corrupt_to_host");
       }
       if (c == '\n') out_line_corrupted = false;
       wire_out.emplace_back(due, b);
@@ -177,6 +181,7 @@ struct MarlinSim::Impl {
       if (it != opt.faults.lose_ok_for.end()) {
         opt.faults.lose_ok_for.erase(it);
         ++self.stats_.oks_lost;
+        fault("lose_ok");
         return;
       }
     }
@@ -472,15 +477,18 @@ struct MarlinSim::Impl {
           f.stall_at_line.reset();
           stall_until = now + secs(f.stall_s);
           stall_started = now;
+          fault("stall");
           return;
         }
         if (c.n >= 0 && f.disconnect_at_line && *f.disconnect_at_line == c.n) {
           f.disconnect_at_line.reset();
           self.disconnected_ = true;
+          fault("disconnect");
           return;
         }
         if (c.n >= 0 && f.reset_at_line && *f.reset_at_line == c.n) {
           f.reset_at_line.reset();
+          fault("reset");
           reset(now);
           return;
         }
@@ -552,6 +560,7 @@ void MarlinSim::receive(std::string_view bytes, Tp now) {
       b = m.corrupt(c);
       m.in_line_corrupted = true;
       ++stats_.corrupted_in;
+      m.fault("corrupt_to_printer");
     }
     if (c == '\n') m.in_line_corrupted = false;
     m.wire_in.emplace_back(due, b);

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -35,6 +36,9 @@ struct MarlinSimFaults {
   double stall_s = 1;                 ///< for this long (real seconds)
   std::optional<long> disconnect_at_line;  ///< before running this line the link drops
   std::optional<long> reset_at_line;       ///< before running this line the controller reboots ("start")
+  /// Called (from the simulator's thread, under its server's lock) once per fault as it
+  /// happens: "corrupt_to_printer", "corrupt_to_host", "lose_ok", "stall", "disconnect", "reset".
+  std::function<void(std::string_view kind)> on_fault;
 };
 
 struct MarlinSimOptions {

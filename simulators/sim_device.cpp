@@ -113,20 +113,21 @@ std::size_t SimDevice::accepts() const {
 }
 
 void SimDevice::receive(std::string_view bytes, SimClock::time_point now) {
-  (void)now;
   for (char c : bytes) {
     if (stalled_ || disconnected_) return;
     const std::size_t seen = stats_.received + stats_.dropped + 1;
     if (opt_.faults.disconnect_after_bytes && seen > *opt_.faults.disconnect_after_bytes) {
       disconnected_ = true;
+      fault("disconnect");
       return;
     }
     if (opt_.faults.stall_after_bytes && seen > *opt_.faults.stall_after_bytes) {
-      stalled_ = true;
+      begin_stall(now);
       return;
     }
     if (opt_.faults.drop_probability > 0 && std::uniform_real_distribution<double>(0, 1)(rng_) < opt_.faults.drop_probability) {
       ++stats_.dropped;
+      fault("drop");
       continue;
     }
     ++stats_.received;
@@ -147,7 +148,8 @@ void SimDevice::receive(std::string_view bytes, SimClock::time_point now) {
 }
 
 void SimDevice::step(SimClock::time_point now) {
-  if (stalled_ || disconnected_) return;
+  if (stalled_ && !stall_over(now)) return;
+  if (disconnected_) return;
   static_assert(std::is_same_v<SimClock, std::chrono::steady_clock>);
   if (!motions_.empty()) {
     if (!motion_started_) {
@@ -174,6 +176,48 @@ void SimDevice::step(SimClock::time_point now) {
     }
   }
   update_xonxoff();
+}
+
+// --- fault injection -------------------------------------------------------------------
+
+std::string SimDevice::reply_through_faults(std::string_view bytes) {
+  const SimFaults& f = opt_.faults;
+  auto chance = [&](double p) { return p > 0 && std::uniform_real_distribution<double>(0, 1)(rng_) < p; };
+  if (bytes.empty() || (f.lose_reply_probability <= 0 && f.corrupt_reply_probability <= 0)) return std::string(bytes);
+  if (chance(f.lose_reply_probability)) {
+    ++stats_.replies_lost;
+    fault("lose_reply");
+    return {};
+  }
+  std::string r(bytes);
+  for (char& c : r) {
+    if (c == '\x11' || c == '\x13' || !chance(f.corrupt_reply_probability)) continue;
+    c = static_cast<char>(static_cast<unsigned char>(c) ^ (1u << std::uniform_int_distribution<int>(0, 7)(rng_)));
+    if (c == '\x11' || c == '\x13') c = static_cast<char>(c ^ 0x40);  // never a flow-control byte
+    ++stats_.replies_corrupted;
+    fault("corrupt_reply");
+    break;  // at most one per reply
+  }
+  return r;
+}
+
+void SimDevice::begin_stall(SimClock::time_point now) {
+  stalled_ = true;
+  stall_began_ = now;
+  ++stats_.stalls;
+  fault("stall");
+  if (opt_.faults.stall_s > 0) {
+    stall_until_ = now + std::chrono::duration_cast<SimClock::duration>(std::chrono::duration<double>(opt_.faults.stall_s));
+    opt_.faults.stall_after_bytes.reset();  // once per device
+  }
+}
+
+// A timed stall ends: the motion that was running continues where it froze.
+bool SimDevice::stall_over(SimClock::time_point now) {
+  if (opt_.faults.stall_s <= 0 || now < stall_until_) return false;
+  stalled_ = false;
+  if (motion_started_) motion_end_ += now - stall_began_;
+  return true;
 }
 
 std::string SimDevice::take_output() {

@@ -5,6 +5,7 @@
 // Time is passed in (step(now)), so the device runs in a server thread or in a test.
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <random>
@@ -28,8 +29,18 @@ struct SimFaults {
   bool ignore_flow_control = false;   ///< device never pushes back (no XOFF, ESC.B overstates, no USB NAK, GRBL RX half the size)
   std::optional<std::size_t> stall_after_bytes;       ///< stops reading, moving and answering after N bytes
   std::optional<std::size_t> disconnect_after_bytes;  ///< drops the link after N bytes
+  double stall_s = 0;  ///< with stall_after_bytes: the stall ends after this long (real seconds); 0: it never ends
+  /// Each reply byte (of an OA position, an "ok", a status) has one bit flipped with this
+  /// probability, at most one byte per reply; flow-control bytes (XON/XOFF) are never changed.
+  double corrupt_reply_probability = 0;
+  /// Each reply is lost whole with this probability (flow-control bytes never are).
+  double lose_reply_probability = 0;
+  /// Called (from the device's thread, under its server's lock) once per fault as it
+  /// happens: "drop", "corrupt_reply", "lose_reply", "stall", "disconnect".
+  std::function<void(std::string_view kind)> on_fault;
   bool any() const {
-    return drop_probability > 0 || ignore_flow_control || stall_after_bytes || disconnect_after_bytes;
+    return drop_probability > 0 || ignore_flow_control || stall_after_bytes || disconnect_after_bytes || corrupt_reply_probability > 0 ||
+           lose_reply_probability > 0;
   }
 };
 
@@ -56,6 +67,9 @@ struct SimStats {
   std::size_t commands = 0;
   std::size_t command_errors = 0;
   std::size_t xoffs_sent = 0;
+  std::size_t replies_corrupted = 0;  ///< replies changed by the corrupt_reply fault
+  std::size_t replies_lost = 0;       ///< by the lose_reply fault
+  std::size_t stalls = 0;             ///< stall faults that began
 };
 
 /// Pen-down polylines in mm, in the order they were cut.
@@ -134,7 +148,7 @@ public:
   // SimMachine
   void move_to(PointMm p, bool down) override;
   void dwell(double seconds) override;
-  void reply(std::string_view bytes) override { out_ += bytes; }
+  void reply(std::string_view bytes) override { out_ += reply_through_faults(bytes); }
   void set_speed(double mm_per_s) override { speed_ = mm_per_s > 0 ? mm_per_s : speed_; }
   PointMm position() const override { return pos_; }
   bool tool_down() const override { return down_; }
@@ -151,6 +165,13 @@ public:
   void select_tool(int slot) override { tool_ = slot; }
 
 private:
+  // Fault injection (SimFaults), kept apart from the device model.
+  std::string reply_through_faults(std::string_view bytes);
+  void begin_stall(SimClock::time_point now);
+  bool stall_over(SimClock::time_point now);
+  void fault(std::string_view kind) const {
+    if (opt_.faults.on_fault) opt_.faults.on_fault(kind);
+  }
   void update_xonxoff();
   void record(PointMm from, PointMm to, bool down);
   CutterProfile profile_;
@@ -171,6 +192,8 @@ private:
   bool hold_ = false;
   bool xoff_ = false;
   bool stalled_ = false;
+  SimClock::time_point stall_until_{};  // a timed stall (faults.stall_s > 0) ends then
+  SimClock::time_point stall_began_{};
   bool disconnected_ = false;
   bool pen_polyline_open_ = false;
   PointMm tip_{};

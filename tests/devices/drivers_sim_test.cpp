@@ -124,7 +124,7 @@ INSTANTIATE_TEST_SUITE_P(Modes, SmallBuffer,
 struct Fault {
   const char* name;
   const char* profile;
-  int kind;  // 0 drop, 1 ignore flow control, 2 stall, 3 disconnect, 4 no media
+  int kind;  // 0 drop, 1 ignore flow control, 2 stall, 3 disconnect, 4 no media, 5 corrupted replies, 6 lost replies
 };
 
 class Faults : public ::testing::TestWithParam<Fault> {};
@@ -147,7 +147,11 @@ TEST_P(Faults, FailClearlyBeforeTheDeadline) {
     case 2: so.faults.stall_after_bytes = 300; break;
     case 3: so.faults.disconnect_after_bytes = 300; break;
     case 4: so.media_loaded = false; break;
+    case 5: so.faults.corrupt_reply_probability = 0.05; so.faults.seed = 3; break;
+    case 6: so.faults.lose_reply_probability = 0.3; so.faults.seed = 3; break;
   }
+  std::size_t faults_seen = 0;
+  so.faults.on_fault = [&](std::string_view) { ++faults_seen; };
   const ToolPath path = job(f.kind == 1 ? 12 : 8);
   const auto deadline = std::chrono::seconds(8);
   const SimRun r = run_on_sim(p, so, path, false, 9600, deadline, std::chrono::milliseconds(700));
@@ -161,6 +165,15 @@ TEST_P(Faults, FailClearlyBeforeTheDeadline) {
     EXPECT_FALSE(r.result.error.empty());
     std::cerr << "    " << f.name << ": " << r.result.error << " (" << r.seconds << " s)\n";
   }
+  if (f.kind == 5) {
+    EXPECT_EQ(faults_seen, r.stats.replies_corrupted);
+  }
+  if (f.kind == 6) {
+    EXPECT_EQ(faults_seen, r.stats.replies_lost);
+  }
+  if (f.kind >= 5) {
+    EXPECT_GT(faults_seen, 0u) << "the fault never fired";
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -170,8 +183,33 @@ INSTANTIATE_TEST_SUITE_P(
                       Fault{"gpgl_stall", "silhouette-cameo-4", 2}, Fault{"gpgl_disconnect", "silhouette-cameo-4", 3},
                       Fault{"gpgl_no_media", "silhouette-cameo-4", 4}, Fault{"grbl_drop", "grbl-drag-knife", 0},
                       Fault{"grbl_overflow", "grbl-drag-knife", 1}, Fault{"grbl_stall", "grbl-drag-knife", 2},
-                      Fault{"grbl_disconnect", "grbl-drag-knife", 3}),
+                      Fault{"grbl_disconnect", "grbl-drag-knife", 3}, Fault{"hpgl_corrupt_reply", "generic-hpgl-serial", 5},
+                      Fault{"hpgl_lose_reply", "generic-hpgl-serial", 6}, Fault{"gpgl_corrupt_reply", "silhouette-cameo-4", 5},
+                      Fault{"gpgl_lose_reply", "silhouette-cameo-4", 6}, Fault{"grbl_corrupt_reply", "grbl-drag-knife", 5},
+                      Fault{"grbl_lose_reply", "grbl-drag-knife", 6}),
     [](const auto& param_info) { return std::string(param_info.param.name); });
+
+// A stall shorter than the driver's stall timeout: the device freezes, then goes on where
+// it stopped, and the job ends done with every polyline cut exactly.
+TEST(TimedStall, EndsAndTheJobFinishesExactly) {
+  for (const char* name : {"generic-hpgl-serial", "grbl-drag-knife"}) {
+    const auto p = shipped(name);
+    simulators::SimOptions so;
+    so.speed_factor = 20;
+    so.line_baud = p.buffer.fill == FlowControl::XonXoff ? 9600 : 0;
+    so.faults.stall_after_bytes = 200;
+    so.faults.stall_s = 0.3;
+    std::vector<std::string> kinds;
+    so.faults.on_fault = [&](std::string_view k) { kinds.emplace_back(k); };
+    const ToolPath path = job(6);
+    const SimRun r = run_on_sim(p, so, path, false, 9600, std::chrono::seconds(8), std::chrono::milliseconds(2000));
+    ASSERT_TRUE(r.result.ok()) << name << ": " << r.result.error;
+    EXPECT_TRUE(same_cuts(path.polylines, r.rec.cuts, unit_mm(p))) << name;
+    EXPECT_EQ(r.stats.stalls, 1u) << name;
+    EXPECT_EQ(kinds, std::vector<std::string>{"stall"}) << name;
+    EXPECT_GT(r.seconds, 0.3) << name;
+  }
+}
 
 TEST(Driver, RejectsBadToolPathsClearly) {
   const auto p = shipped("generic-hpgl-serial");

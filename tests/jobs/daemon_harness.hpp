@@ -22,11 +22,15 @@ namespace coverit::test {
 
 class DaemonProcess {
 public:
-  /// bin: the coveritd executable; dir: its data folder (created); sim_speed: simulators.
-  DaemonProcess(std::filesystem::path bin, std::filesystem::path dir, double sim_speed)
+  /// bin: the coveritd executable; dir: its data folder (created); sim_speed: simulators;
+  /// config: the configuration file's text (default: the four devices above).
+  DaemonProcess(std::filesystem::path bin, std::filesystem::path dir, double sim_speed, const std::string& config = default_config())
       : bin_(std::move(bin)), dir_(std::move(dir)), sim_speed_(sim_speed) {
     std::filesystem::create_directories(dir_);
-    std::ofstream(dir_ / "config.json") << R"({"devices": {"cut-a": "sim:silhouette-cameo-4", "cut-b": "sim:generic-hpgl-serial",
+    std::ofstream(dir_ / "config.json") << config;
+  }
+  static std::string default_config() {
+    return R"({"devices": {"cut-a": "sim:silhouette-cameo-4", "cut-b": "sim:generic-hpgl-serial",
       "print-a": "sim:generic-marlin2", "print-b": "sim:prusa-mk3s"}})";
   }
   ~DaemonProcess() { kill9(); }
@@ -89,6 +93,8 @@ public:
   }
 
   const jobs::ClientOptions& client() const { return client_; }
+  /// The running daemon's process id (-1: none).
+  pid_t pid() const { return pid_; }
   const std::filesystem::path& dir() const { return dir_; }
 
 private:
