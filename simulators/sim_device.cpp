@@ -113,7 +113,12 @@ std::size_t SimDevice::accepts() const {
 }
 
 void SimDevice::receive(std::string_view bytes, SimClock::time_point now) {
-  for (char c : bytes) {
+  for (std::size_t i = 0; i < bytes.size(); ++i) {
+    const char c = bytes[i];
+    if (stalled_ && opt_.faults.stall_s > 0) {
+      held_input_.append(bytes.substr(i));  // a timed stall: these come through when it ends
+      return;
+    }
     if (stalled_ || disconnected_) return;
     const std::size_t seen = stats_.received + stats_.dropped + 1;
     if (opt_.faults.disconnect_after_bytes && seen > *opt_.faults.disconnect_after_bytes) {
@@ -123,6 +128,7 @@ void SimDevice::receive(std::string_view bytes, SimClock::time_point now) {
     }
     if (opt_.faults.stall_after_bytes && seen > *opt_.faults.stall_after_bytes) {
       begin_stall(now);
+      if (opt_.faults.stall_s > 0) held_input_.append(bytes.substr(i));
       return;
     }
     if (opt_.faults.drop_probability > 0 && std::uniform_real_distribution<double>(0, 1)(rng_) < opt_.faults.drop_probability) {
@@ -217,6 +223,9 @@ bool SimDevice::stall_over(SimClock::time_point now) {
   if (opt_.faults.stall_s <= 0 || now < stall_until_) return false;
   stalled_ = false;
   if (motion_started_) motion_end_ += now - stall_began_;
+  std::string held;
+  held.swap(held_input_);
+  receive(held, now);
   return true;
 }
 

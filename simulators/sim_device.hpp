@@ -194,6 +194,7 @@ private:
   bool stalled_ = false;
   SimClock::time_point stall_until_{};  // a timed stall (faults.stall_s > 0) ends then
   SimClock::time_point stall_began_{};
+  std::string held_input_;  // host bytes that arrived with a timed stall beginning, taken when it ends
   bool disconnected_ = false;
   bool pen_polyline_open_ = false;
   PointMm tip_{};
