@@ -140,7 +140,7 @@ public:
             break;
           case grbl::Event::Kind::Message: break;
           case grbl::Event::Kind::Malformed:
-            link.fail("malformed reply '" + e.text + "' from GRBL");
+            link.fail("malformed reply '" + detail::printable(e.text) + "' from GRBL");
             return;
         }
       }

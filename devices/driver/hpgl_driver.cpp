@@ -112,7 +112,7 @@ public:
         if (r.find(',') != std::string::npos) {
           auto pos = hpgl::parse_position(r);
           if (!pos) {
-            link.fail("malformed position reply '" + r + "' from the cutter");
+            link.fail("malformed position reply '" + detail::printable(r) + "' from the cutter");
             return;
           }
           if (acked < ends.size()) {
@@ -131,7 +131,7 @@ public:
         } else {
           auto n = hpgl::parse_number(r);
           if (!n) {
-            link.fail("malformed reply '" + r + "' from the cutter");
+            link.fail("malformed reply '" + detail::printable(r) + "' from the cutter");
             return;
           }
           number_reply = n;

@@ -132,4 +132,20 @@ JobResult Link::finish(Clock::time_point t0) {
   return r;
 }
 
+std::string printable(std::string_view bytes) {
+  static const char hex[] = "0123456789abcdef";
+  std::string out;
+  for (const char ch : bytes) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c >= 0x20 && c < 0x7f && c != '\\') {
+      out += ch;
+    } else {
+      out += "\\x";
+      out += hex[c >> 4];
+      out += hex[c & 15];
+    }
+  }
+  return out;
+}
+
 }  // namespace coverit::devices::detail

@@ -54,4 +54,8 @@ private:
   JobProgress progress_;
 };
 
+/// Device bytes for an error message: printable ASCII as is, anything else as \xNN (a
+/// corrupted reply must not look like a good one, nor break the terminal or the JSON).
+std::string printable(std::string_view bytes);
+
 }  // namespace coverit::devices::detail
