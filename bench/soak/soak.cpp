@@ -143,6 +143,10 @@ std::vector<FileMove> file_moves(const std::string& gcode) {
   std::istringstream in(gcode);
   std::string line;
   while (std::getline(in, line)) {
+    if (line.rfind("G28", 0) == 0) {  // homing: the simulator records it as a move (to where the profile homes)
+      out.push_back({});
+      continue;
+    }
     if (line.rfind("G1 ", 0) != 0 && line.rfind("G0 ", 0) != 0) continue;
     FileMove m;
     std::istringstream w(line.substr(3));
@@ -154,7 +158,7 @@ std::vector<FileMove> file_moves(const std::string& gcode) {
       if (word[0] == 'Z') m.z = v;
       if (word[0] == 'E') m.e = v;
     }
-    if (m.x || m.y || m.z || m.e) out.push_back(m);
+    if (m.x || m.y || m.z || m.e) out.push_back(m);  // a feed-only G1 is no move
   }
   return out;
 }
@@ -166,7 +170,7 @@ std::optional<std::size_t> print_preamble_moves(const std::vector<FileMove>& fil
     auto near = [](std::optional<double> want, double got) { return !want || std::abs(*want - got) <= 0.002; };
     return near(f.x, m[1].get<double>()) && near(f.y, m[2].get<double>()) && near(f.z, m[3].get<double>()) && near(f.e, m[4].get<double>());
   };
-  std::vector<json> ran;  // moves with at least one coordinate given (feed-only G1s are skipped by file_moves too)
+  std::vector<json> ran;  // every executed move of the run
   for (const auto& m : moves) ran.push_back(m);
   std::size_t i = ran.size(), k = file.size();
   while (i > 0 && k > 0 && same(file[k - 1], ran[i - 1])) {
