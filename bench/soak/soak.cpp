@@ -358,18 +358,18 @@ int run(const Args& a) {
   daemon.terminate();
 
   // --- checks -------------------------------------------------------------------------
-  std::map<std::string, std::size_t> outcome, faults, failed_errors;
+  std::map<std::string, std::size_t> outcome, faults, failed_errors, failed_by_faults;
   std::size_t lost = 0, doubled = 0, unknown = 0, unanswered = 0, unanswered_arrived = 0, stuck = 0, path_bad = 0, recordings = 0,
               unexplained_failures = 0, resumed_done = 0, print_moves_checked = 0;
   {
     std::ifstream in(data / "sim_faults.jsonl");
     std::string line;
-    std::set<std::int64_t> faulted_jobs;
+    std::map<std::pair<std::int64_t, int>, std::set<std::string>> run_faults;  // (job, run) -> kinds
     while (std::getline(in, line)) {
       const json f = json::parse(line, nullptr, false);  // a kill may cut the last line short
       if (!f.is_object()) continue;
       ++faults[f["kind"].get<std::string>()];
-      faulted_jobs.insert(f["job"].get<std::int64_t>());
+      run_faults[{f["job"].get<std::int64_t>(), f["run"].get<int>()}].insert(f["kind"].get<std::string>());
     }
     std::map<std::string, const Submission*> by_name;
     for (const auto& s : subs) by_name[s.name] = &s;
@@ -393,9 +393,15 @@ int run(const Args& a) {
       if (state != "done" && state != "failed") ++stuck;
       if (state == "failed") {
         ++failed_errors[j["error"].get<std::string>().substr(0, 60)];
-        if (j["error"].get<std::string>().empty() || !faulted_jobs.count(id)) {
+        // The run that failed (the last one) must have met a fault.
+        const auto rf = run_faults.find({id, j["runs"].get<int>()});
+        std::string kinds;
+        if (rf != run_faults.end())
+          for (const auto& k : rf->second) kinds += (kinds.empty() ? "" : "+") + k;
+        ++failed_by_faults[s.device.substr(0, s.device.find('-')) + " run met " + (kinds.empty() ? "no fault" : kinds)];
+        if (j["error"].get<std::string>().empty() || kinds.empty()) {
           ++unexplained_failures;
-          std::fprintf(stderr, "bench_soak: job %lld (%s) failed without an injected fault: %s\n", static_cast<long long>(id), name.c_str(),
+          std::fprintf(stderr, "bench_soak: job %lld (%s) failed in a run without an injected fault: %s\n", static_cast<long long>(id), name.c_str(),
                        j["error"].get<std::string>().c_str());
         }
       }
@@ -481,12 +487,14 @@ int run(const Args& a) {
   std::printf("%-34s %8zu\n", "doubled", doubled);
   std::printf("%-34s %8zu\n", "unknown jobs", unknown);
   std::printf("%-34s %8zu\n", "not final after the drain", stuck);
-  std::printf("%-34s %8zu\n", "failed without an injected fault", unexplained_failures);
+  std::printf("%-34s %8zu\n", "failed in a run without a fault", unexplained_failures);
   std::printf("%-34s %8zu  (%zu cut recordings, %zu done prints checked)\n", "runs whose path differs from file", path_bad, recordings, print_moves_checked);
   std::printf("%-34s %8zu\n", "daemon kill -9 + restarts", restarts);
   std::printf("%-34s %8zu\n", "resumes through the API", resumes);
   std::printf("faults injected by kind:\n");
   for (const auto& [k, n] : faults) std::printf("  %-32s %8zu\n", k.c_str(), n);
+  std::printf("failed jobs by the faults of their failing run:\n");
+  for (const auto& [k, n] : failed_by_faults) std::printf("  %4zu  %s\n", n, k.c_str());
   std::printf("failure errors (first 60 characters):\n");
   for (const auto& [e, n] : failed_errors) std::printf("  %4zu  %s\n", n, e.c_str());
   std::printf("%-34s %8.1f MiB (at start %.1f)\n", "peak RSS of coveritd", peak / 1024.0, rss_start / 1024.0);
