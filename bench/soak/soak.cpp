@@ -264,6 +264,39 @@ int run(const Args& a) {
       resumed_at[id].push_back(j["progress"]["paths_acked"].get<std::size_t>());
     }
   };
+  // The jobs not yet final, read one by one (GET jobs/ID), new ones found by probing the
+  // next ids (they are sequential): the soak's own load on the daemon stays the same as
+  // the store grows (GET jobs returns every job: its reply grows with the history).
+  std::map<std::int64_t, json> open;
+  std::int64_t next_probe = 1;
+  auto poll_open = [&]() -> json {
+    json out = json::array();
+    for (auto it = open.begin(); it != open.end();) {
+      const auto r = jobs::http_request(daemon.client(), "GET", "/api/v1/jobs/" + std::to_string(it->first));
+      if (r.status != 200) return json();  // the daemon is down: nothing known this round
+      it->second = r.json();
+      const std::string st = it->second["state"].get<std::string>();
+      if (st == "done" || st == "failed" || st == "cancelled") {
+        it = open.erase(it);
+      } else {
+        out.push_back(it->second);
+        ++it;
+      }
+    }
+    for (;;) {
+      const auto r = jobs::http_request(daemon.client(), "GET", "/api/v1/jobs/" + std::to_string(next_probe));
+      if (r.status == 0) return json();
+      if (r.status != 200) break;
+      ++next_probe;
+      const json j = r.json();
+      const std::string st = j["state"].get<std::string>();
+      if (st != "done" && st != "failed" && st != "cancelled") {
+        open[j["id"].get<std::int64_t>()] = j;
+        out.push_back(j);
+      }
+    }
+    return out;
+  };
   auto all_final = [](const json& list) {
     if (!list.is_array()) return false;
     for (const auto& j : list)
@@ -281,7 +314,7 @@ int run(const Args& a) {
     }
     json list;
     if (now >= next_poll) {
-      list = list_jobs(daemon.client());
+      list = poll_open();
       resume_interrupted(list);
       next_poll = now + 1;
     }
@@ -330,7 +363,7 @@ int run(const Args& a) {
         break;
       }
       sample();
-      resume_interrupted(list_jobs(daemon.client()));
+      resume_interrupted(poll_open());
       next_kill = now + kill_gap(rng);
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
@@ -340,9 +373,9 @@ int run(const Args& a) {
   const double drain_start = elapsed();
   json list;
   while (ok && elapsed() - drain_start < 600) {
-    list = list_jobs(daemon.client());
-    if (all_final(list)) break;
-    resume_interrupted(list);
+    const json pending = poll_open();
+    if (pending.is_array() && pending.empty() && all_final(list_jobs(daemon.client()))) break;
+    resume_interrupted(pending);
     if (elapsed() >= next_sample) {
       sample();
       next_sample = elapsed() + 1;
@@ -353,6 +386,7 @@ int run(const Args& a) {
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   const int fds_idle_end = daemon.pid() > 0 ? fd_count(daemon.pid()) : -1;
   sample();
+  list = list_jobs(daemon.client());  // every job, once, for the checks
   const pid_t last_pid = daemon.pid();
   (void)last_pid;
   daemon.terminate();
