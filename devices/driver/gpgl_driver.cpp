@@ -119,10 +119,17 @@ public:
       }
     }
     if (ok) ok = link.send(p_.end);
-    // Done means the cutter says ready with everything run.
+    // Done means the cutter says ready with everything run, twice in a row: the status is
+    // one unchecked byte, and one flipped bit turns "1" (moving) into "0" (ready).
+    int ready_in_a_row = 0;
     while (ok) {
       ok = ask_status();
       if (!ok) break;
+      if (*status == gpgl::Status::Ready && ++ready_in_a_row < 2) {
+        link.poll(Clock::now() + std::chrono::milliseconds(20));
+        continue;
+      }
+      if (*status != gpgl::Status::Ready) ready_in_a_row = 0;
       if (*status == gpgl::Status::Ready) {
         pr.bytes_acked = pr.bytes_sent;
         pr.paths_acked = pr.paths_total;
