@@ -6,6 +6,7 @@
 
 #include <fstream>
 
+#include "jobs/config.hpp"
 #include "jobs/job.hpp"
 #include "jobs/spool.hpp"
 #include "jobs/store.hpp"
@@ -195,4 +196,25 @@ TEST(Spool, NamesNeverEscape) {
   EXPECT_THROW(sp.put("../evil", "x"), std::invalid_argument);
   EXPECT_THROW(sp.path_of("../../etc/passwd"), std::invalid_argument);
   EXPECT_THROW(sp.read(std::string(64, 'c')), std::runtime_error);
+}
+
+// The daemon configuration's "sim_faults" (jobs/sim_faults.hpp): values read, absent means
+// off, bad values and unknown fields named with the file.
+TEST(SimFaults, ConfigReadAndBadFieldsNamed) {
+  const auto c = coverit::jobs::parse_config(
+      R"({"devices": {"c": "sim:generic-hpgl-serial"}, "sim_faults": {"seed": 3, "corrupt": 0.01, "stall": 1, "stall_s": 0.5}})", "cfg.json");
+  EXPECT_TRUE(c.sim_faults.enabled);
+  EXPECT_EQ(c.sim_faults.seed, 3u);
+  EXPECT_DOUBLE_EQ(c.sim_faults.corrupt, 0.01);
+  EXPECT_DOUBLE_EQ(c.sim_faults.stall_s, 0.5);
+  EXPECT_FALSE(coverit::jobs::parse_config(R"({"devices": {"c": "sim:generic-hpgl-serial"}})", "cfg.json").sim_faults.enabled);
+  for (const char* bad : {R"("sim_faults": {"corrupt": 2})", R"("sim_faults": {"stall_s": 0})", R"("sim_faults": {"oops": 1})", R"("sim_faults": 5)"}) {
+    try {
+      coverit::jobs::parse_config(std::string(R"({"devices": {"c": "sim:generic-hpgl-serial"}, )") + bad + "}", "cfg.json");
+      ADD_FAILURE() << "accepted " << bad;
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find("sim_faults"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("cfg.json"), std::string::npos) << e.what();
+    }
+  }
 }
