@@ -13,6 +13,7 @@ add_library(coverit_jobs STATIC
   store.cpp
   config.cpp
   detect.cpp
+  sim_faults.cpp
   execute.cpp
   controller.cpp
   api_server.cpp

@@ -8,6 +8,7 @@
 //    "max_body_mb": 64,                 larger requests get 413
 //    "prepare_threads": 0,              0: one per core
 //    "port_poll_ms": 1000,              look for unplugged / re-plugged devices this often (0: never)
+//    "sim_faults": {...},               dry runs only: simulator fault injection (jobs/sim_faults.hpp)
 //    "devices": {"cutter-a": {"profile": "silhouette-cameo-4", "port": "/dev/ttyUSB0", "serial_number": "X1"},
 //                "cutter-b": "sim:graphtec-ce6000-hpgl",
 //                "printer-a": {"profile": "generic-marlin2", "port": "sim"}}}
@@ -16,6 +17,8 @@
 #include <filesystem>
 #include <string>
 #include <vector>
+
+#include "jobs/sim_faults.hpp"
 
 namespace coverit::jobs {
 
@@ -42,6 +45,7 @@ struct DaemonConfig {
   std::filesystem::path cutter_profiles;   ///< empty: the shipped profiles
   std::filesystem::path printer_profiles;  ///< empty: the shipped profiles
   std::vector<DeviceConfig> devices;
+  SimFaultConfig sim_faults;           ///< fault injection into the simulators (off unless configured)
 };
 
 /// Throws UserError naming the file and the field on anything malformed, an unknown

@@ -37,6 +37,8 @@ struct ControllerOptions {
   /// When a device job fails, the controller looks for its port for up to this long (ms)
   /// before calling it a failure: a vanished port makes it an interrupted (resumable) job.
   std::chrono::milliseconds unplug_grace{1500};
+  SimFaultConfig sim_faults;               ///< fault injection into the simulators (jobs/sim_faults.hpp)
+  std::filesystem::path fault_log;         ///< where injected faults are logged (empty: work_root/../sim_faults.jsonl)
 };
 
 /// The outcome of a user operation: http 200 with the job, or an error code and message.
@@ -109,6 +111,7 @@ private:
   Store& store_;
   const Spool& spool_;
   std::vector<DeviceConfig> devices_;
+  std::unique_ptr<FaultLog> fault_log_;  // with options.sim_faults
   ControllerOptions options_;
   mutable std::mutex mu_;  // guards the maps below and every pick-and-mark of a queued job
   std::condition_variable cv_;
