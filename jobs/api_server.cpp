@@ -217,10 +217,34 @@ void ApiServer::routes() {
   // configured device on each, and every configured device's presence (jobs/detect.hpp).
   s.Get("/api/v1/ports", [this](const httplib::Request&, httplib::Response& res) { send_json(res, 200, controller_.ports_json()); });
 
-  s.Get("/api/v1/jobs", [this](const httplib::Request&, httplib::Response& res) {
+  // ?state=queued,running (any of), ?after=ID (ids above), ?limit=N (1..10000): a page,
+  // with "next_after" to ask for the next one when the page is full.
+  s.Get("/api/v1/jobs", [this](const httplib::Request& req, httplib::Response& res) {
+    std::vector<JobState> states;
+    if (req.has_param("state")) {
+      const std::string v = req.get_param_value("state");
+      std::size_t at = 0;
+      while (at <= v.size()) {
+        const std::size_t comma = std::min(v.find(',', at), v.size());
+        const std::string name = v.substr(at, comma - at);
+        const auto st = parse_state(name);
+        if (!st)
+          return send_error(res, 400, "bad_request", "query 'state': '" + name + "' is no job state (queued, preparing, running, paused, done, failed, cancelled, interrupted)");
+        states.push_back(*st);
+        at = comma + 1;
+      }
+    }
+    std::int64_t after = 0, limit = 0;
+    if (req.has_param("after") && req.get_param_value("after") != "0" && !parse_id(req.get_param_value("after"), after))
+      return send_error(res, 400, "bad_request", "query 'after': a job id (integer ≥ 0)");
+    if (req.has_param("limit") && (!parse_id(req.get_param_value("limit"), limit) || limit < 1 || limit > 10000))
+      return send_error(res, 400, "bad_request", "query 'limit': an integer 1..10000");
     json out = json::array();
-    for (const auto& j : store_.list()) out.push_back(to_json(j));
-    send_json(res, 200, {{"jobs", out}});
+    const auto jobs = store_.list_page(states, after, static_cast<std::size_t>(limit));
+    for (const auto& j : jobs) out.push_back(to_json(j));
+    json body = {{"jobs", out}};
+    if (limit && !jobs.empty() && jobs.size() == static_cast<std::size_t>(limit)) body["next_after"] = jobs.back().id;
+    send_json(res, 200, body);
   });
 
   s.Post("/api/v1/jobs", [this](const httplib::Request& req, httplib::Response& res) {

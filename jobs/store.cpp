@@ -221,6 +221,22 @@ std::vector<Job> Store::list_in_state(JobState st) const {
   return query_jobs("SELECT doc FROM jobs WHERE state = ? ORDER BY id", {to_string(st)});
 }
 
+std::vector<Job> Store::list_page(const std::vector<JobState>& states, std::int64_t after_id, std::size_t limit) const {
+  std::string sql = "SELECT doc FROM jobs WHERE id > " + std::to_string(after_id);
+  std::vector<std::string> args;
+  if (!states.empty()) {
+    sql += " AND state IN (";
+    for (std::size_t i = 0; i < states.size(); ++i) {
+      sql += i ? ",?" : "?";
+      args.push_back(to_string(states[i]));
+    }
+    sql += ")";
+  }
+  sql += " ORDER BY id";
+  if (limit) sql += " LIMIT " + std::to_string(limit);
+  return query_jobs(sql, args);
+}
+
 std::vector<Job> Store::queued_for(const std::string& device) const {
   return query_jobs("SELECT doc FROM jobs WHERE device = ? AND state = 'queued' ORDER BY priority DESC, id", {device});
 }

@@ -64,6 +64,9 @@ public:
   /// Every job, oldest first.
   std::vector<Job> list() const;
   std::vector<Job> list_in_state(JobState s) const;
+  /// One page of jobs, oldest first: ids above `after_id`, in one of `states` (empty: any),
+  /// at most `limit` (0: no limit).
+  std::vector<Job> list_page(const std::vector<JobState>& states, std::int64_t after_id, std::size_t limit) const;
   /// Queued jobs of a device ("" for prepare jobs), best first: priority high to low,
   /// then oldest first.
   std::vector<Job> queued_for(const std::string& device) const;

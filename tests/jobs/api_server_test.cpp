@@ -217,3 +217,33 @@ TEST(ApiServer, PortsListsDetectedPortsAndEachDevicesPresence) {
   EXPECT_EQ(devs["devices"][0]["status"], "idle");
   EXPECT_EQ(devs["devices"][0]["port_now"], "sim");
 }
+
+TEST(ApiServer, JobsAreListedInPagesAndByState) {
+  Daemon d;
+  for (int i = 0; i < 5; ++i)
+    ASSERT_EQ(http_request(d.client, "POST", "/api/v1/jobs",
+                           submit_body("p" + std::to_string(i) + ".json", "cut-a", test::square_layout(1)))
+                  .status,
+              201);
+  std::vector<std::int64_t> seen;
+  std::string after = "0";
+  for (int page = 0; page < 10; ++page) {
+    const auto r = http_request(d.client, "GET", "/api/v1/jobs?limit=2&after=" + after);
+    ASSERT_EQ(r.status, 200) << r.body;
+    const auto j = r.json();
+    for (const auto& job : j["jobs"]) seen.push_back(job["id"].get<std::int64_t>());
+    EXPECT_LE(j["jobs"].size(), 2u);
+    if (!j.contains("next_after")) break;
+    after = std::to_string(j["next_after"].get<std::int64_t>());
+  }
+  ASSERT_EQ(seen.size(), 5u);
+  for (std::size_t i = 1; i < seen.size(); ++i) EXPECT_LT(seen[i - 1], seen[i]);
+  // Every state named: all five; a state no job is in: none.
+  const auto all = http_request(d.client, "GET", "/api/v1/jobs?state=queued,preparing,running,paused,done,failed,cancelled,interrupted");
+  ASSERT_EQ(all.status, 200);
+  EXPECT_EQ(all.json()["jobs"].size(), 5u);
+  EXPECT_EQ(http_request(d.client, "GET", "/api/v1/jobs?state=cancelled").json()["jobs"].size(), 0u);
+  expect_json_error(http_request(d.client, "GET", "/api/v1/jobs?state=bogus"), 400, "bad_request");
+  expect_json_error(http_request(d.client, "GET", "/api/v1/jobs?limit=0"), 400, "bad_request");
+  expect_json_error(http_request(d.client, "GET", "/api/v1/jobs?after=-3"), 400, "bad_request");
+}
