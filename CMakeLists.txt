@@ -23,6 +23,14 @@ set(COVERIT_DATA_DIR "${CMAKE_SOURCE_DIR}/data" CACHE PATH "Folder with the fetc
 
 include(cmake/CoveritTarget.cmake)
 
+# The fuzz build (scripts/fuzz.sh, docs/fuzzing.md): clang, only the libFuzzer targets of
+# fuzz/ and the sources they need; nothing else of the project is configured.
+option(COVERIT_FUZZ "Build only the libFuzzer targets under fuzz/ (needs clang)" OFF)
+if(COVERIT_FUZZ)
+  add_subdirectory(fuzz)
+  return()
+endif()
+
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)

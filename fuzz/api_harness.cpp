@@ -1,0 +1,140 @@
+#include "fuzz/api_harness.hpp"
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <thread>
+
+#include "fuzz/entry_points.hpp"
+#include "jobs/api_server.hpp"
+#include "jobs/controller.hpp"
+#include "jobs/spool.hpp"
+#include "jobs/store.hpp"
+
+namespace coverit::fuzz {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path scratch_root() {
+  std::error_code ec;
+  const fs::path shm = "/dev/shm";
+  const fs::path base = fs::is_directory(shm, ec) && ::access(shm.c_str(), W_OK) == 0 ? shm : fs::temp_directory_path();
+  static int serial = 0;
+  return base / ("coverit-fuzz-api-" + std::to_string(::getpid()) + "-" + std::to_string(serial++));
+}
+
+}  // namespace
+
+struct ApiHarness::Impl {
+  fs::path dir = scratch_root();
+  std::unique_ptr<jobs::Store> store;
+  std::unique_ptr<jobs::Spool> spool;
+  std::unique_ptr<jobs::Controller> controller;
+  std::unique_ptr<jobs::ApiServer> server;
+  std::thread serving;
+  int port = 0;
+
+  Impl() {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    store = std::make_unique<jobs::Store>(dir / "jobs.db");
+    spool = std::make_unique<jobs::Spool>(dir / "spool");
+    std::vector<jobs::DeviceConfig> devices = {{"cutter", "cutter", "silhouette-cameo-4", "sim"},
+                                               {"printer", "printer", "prusa-mk3s", "sim"}};
+    jobs::ControllerOptions co;
+    co.work_root = dir / "work";
+    co.dry_run = true;
+    controller = std::make_unique<jobs::Controller>(*store, *spool, devices, co);
+    jobs::ApiOptions ao;
+    ao.port = 0;
+    ao.token = std::string(kApiToken);
+    ao.max_body_bytes = 1u << 20;
+    ao.sse_poll = std::chrono::milliseconds(1);
+    server = std::make_unique<jobs::ApiServer>(*controller, *store, *spool, ao);
+    port = server->bind();
+    serving = std::thread([this] { server->serve(); });
+  }
+  ~Impl() {
+    server->stop();
+    if (serving.joinable()) serving.join();
+    server.reset();
+    controller.reset();
+    spool.reset();
+    store.reset();
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+};
+
+ApiHarness::ApiHarness() : impl_(std::make_unique<Impl>()) {}
+ApiHarness::~ApiHarness() = default;
+
+std::string ApiHarness::exchange(std::string_view raw) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) throw std::runtime_error("socket() failed");
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<std::uint16_t>(impl_->port));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::connect(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) != 0) {
+    ::close(fd);
+    throw std::runtime_error("cannot connect to the fuzzed API");
+  }
+  // The server may answer and close before it has read everything (413, a bad request
+  // line): a failed send is not a finding.
+  std::size_t sent = 0;
+  while (sent < raw.size()) {
+    const ssize_t n = ::send(fd, raw.data() + sent, raw.size() - sent, MSG_NOSIGNAL);
+    if (n <= 0) break;
+    sent += static_cast<std::size_t>(n);
+  }
+  ::shutdown(fd, SHUT_WR);
+  std::string answer;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+  bool closed = false;
+  for (;;) {
+    // An event stream never ends by itself: its headers are the whole answer.
+    if (answer.find("text/event-stream") != std::string::npos && answer.find("\r\n\r\n") != std::string::npos) {
+      closed = true;
+      break;
+    }
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now()).count();
+    if (left <= 0) break;
+    pollfd p{fd, POLLIN, 0};
+    if (::poll(&p, 1, static_cast<int>(left)) <= 0) continue;
+    char buf[4096];
+    const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
+    if (n <= 0) {
+      closed = true;
+      break;
+    }
+    answer.append(buf, static_cast<std::size_t>(n));
+  }
+  ::close(fd);
+  if (!closed) throw Violation("the API neither answered nor closed the connection within 1 s");
+  for (std::size_t at = answer.find("HTTP/1.1 500"); at != std::string::npos; at = answer.find("HTTP/1.1 500", at + 1)) {
+    const std::size_t body = answer.find("\r\n\r\n", at);
+    const std::string_view rest = body == std::string::npos ? std::string_view() : std::string_view(answer).substr(body, 200);
+    if (rest.find("\"spool\"") == std::string_view::npos) throw Violation("the API answered 500 (a handler threw): " + answer.substr(at, 400));
+  }
+  return answer;
+}
+
+void run_api(std::string_view bytes) {
+  static std::unique_ptr<ApiHarness> harness;
+  static int used = 0;
+  if (!harness || ++used % 2000 == 0) {
+    harness.reset();
+    harness = std::make_unique<ApiHarness>();
+  }
+  (void)harness->exchange(bytes);
+}
+
+}  // namespace coverit::fuzz

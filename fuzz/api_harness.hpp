@@ -1,0 +1,41 @@
+#pragma once
+// The HTTP API of coveritd (jobs/api_server.hpp) as a fuzz entry point: a real ApiServer
+// with its Controller, Store and Spool in a scratch folder, listening on a loopback port,
+// gets the input bytes as one raw HTTP exchange (request line, headers, body; several
+// requests when the input pipelines them). The controller is not started, so submitted
+// jobs stay queued: what is fuzzed is the request handling, not the job runs.
+//
+// The API answers bad requests with 4xx and a JSON error; a 500 that is not a spool I/O
+// error means a route handler threw (httplib turns an escaped exception into 500), and is
+// a finding, as is a connection the server neither answers nor closes within 1 s.
+#include <memory>
+#include <string>
+#include <string_view>
+
+namespace coverit::fuzz {
+
+/// The token the fuzz server wants ("Authorization: Bearer " + kApiToken): the seeds and
+/// the dictionary carry it, so the fuzzer reaches the routes behind the check.
+inline constexpr std::string_view kApiToken = "fuzz0123456789abcdef0123456789abcdef";
+
+class ApiHarness {
+public:
+  ApiHarness();
+  ~ApiHarness();
+  ApiHarness(const ApiHarness&) = delete;
+  ApiHarness& operator=(const ApiHarness&) = delete;
+
+  /// Sends the bytes, half-closes, returns everything the server answered. Throws
+  /// Violation on a finding (see above).
+  std::string exchange(std::string_view raw);
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// One input through a harness made on first use, renewed every 2000 inputs so that the
+/// job table stays small (a listing of every job stays fast).
+void run_api(std::string_view bytes);
+
+}  // namespace coverit::fuzz
