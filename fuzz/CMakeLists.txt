@@ -17,10 +17,11 @@ find_package(SQLite3 REQUIRED)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+pkg_check_modules(POLYCLIPPING REQUIRED IMPORTED_TARGET polyclipping)
 
 set(COVERIT_FUZZ_COMPILE -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
     -fno-omit-frame-pointer -O1 -gline-tables-only -UNDEBUG -ffunction-sections -fdata-sections)
-set(COVERIT_FUZZ_LINK -fsanitize=address,undefined -Wl,--gc-sections)
+set(COVERIT_FUZZ_LINK -fsanitize=address,undefined -fuse-ld=lld -Wl,--gc-sections)
 
 function(coverit_fuzz_library name)
   add_library(${name} STATIC ${ARGN})
@@ -39,10 +40,10 @@ coverit_fuzz_library(coverit_fuzz_core
   ${S}/core/material/material.cpp
   ${S}/core/print/stand_up.cpp ${S}/core/segment/segment.cpp
   ${S}/core/project/project.cpp
-  ${S}/core/nest/nest.cpp ${S}/core/nest/esicup.cpp)
+  ${S}/core/nest/nest.cpp ${S}/core/nest/engine.cpp ${S}/core/nest/esicup.cpp)
 target_compile_definitions(coverit_fuzz_core PUBLIC COVERIT_VERSION="${PROJECT_VERSION}"
   PRIVATE COVERIT_SOURCE_MATERIALS_DIR="${S}/firmware_profiles/materials")
-target_link_libraries(coverit_fuzz_core PUBLIC Threads::Threads nlohmann_json::nlohmann_json PRIVATE tinyxml2::tinyxml2 PkgConfig::LIBZIP)
+target_link_libraries(coverit_fuzz_core PUBLIC Threads::Threads nlohmann_json::nlohmann_json PRIVATE tinyxml2::tinyxml2 PkgConfig::LIBZIP PkgConfig::POLYCLIPPING)
 
 # Profiles, the protocol codecs, the layout reader.
 coverit_fuzz_library(coverit_fuzz_devices

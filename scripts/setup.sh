@@ -21,7 +21,9 @@ APT_PACKAGES=(
   prusa-slicer admesh
   librsvg2-bin inkscape chromium
   libsqlite3-dev libcpp-httplib-dev libssl-dev
+  clang libclang-rt-14-dev
 )
+# clang + libclang-rt-14-dev: the libFuzzer targets of fuzz/ (scripts/fuzz.sh).
 # libsqlite3-dev: coveritd's job store; libcpp-httplib-dev (0.11, links -lcpp-httplib):
 # its HTTP API and the `coverit send|jobs|watch` client; libssl-dev: SHA-256 of the spool.
 # prusa-slicer: the slicing engine (core/print/slicer.hpp), run headless as a

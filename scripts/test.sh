@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # README command 2: install, build and run every test: the Release build, then the
-# broken-input corpus and CLI tests again under AddressSanitizer + UBSan.
+# broken-input corpus and CLI tests again under AddressSanitizer + UBSan, then every
+# fuzz target for 60 s (scripts/fuzz.sh; COVERIT_SKIP_FUZZ=1 skips it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
@@ -12,3 +13,5 @@ if [ "${COVERIT_SKIP_ASAN:-0}" != "1" ]; then
   (cd build-asan && ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS="suppressions=$PWD/../tests/lsan_third_party.supp" \
      ctest --output-on-failure -j "$(nproc)")
 fi
+# The parsers of outside input under libFuzzer + ASan/UBSan (docs/fuzzing.md).
+scripts/fuzz.sh 60

@@ -926,7 +926,7 @@ private:
             uni_.assign(faces_of_[d].begin(), faces_of_[d].end());
             uni_.insert(uni_.end(), layer_.begin(), layer_.end());
             accept = topo_.compute(m_, g_, rest_, [&](std::uint32_t f) { return label_[f] == c; }).disk() &&
-                     topo_.compute(m_, g_, uni_, [&](std::uint32_t f) { return label_[f] == d; }).disk();
+                     topo_.compute(m_, g_, uni_, [&, d = d](std::uint32_t f) { return label_[f] == d; }).disk();
           }
           for (std::uint32_t f : layer_) mark_[f] = 0;
           if (!accept) {
