@@ -2,7 +2,9 @@
 # scripts/fuzz.sh. This build compiles only the sources the parsers need, again from
 # their own folders, instrumented for libFuzzer, AddressSanitizer and UBSan at -O1
 # (the normal build is untouched). Functions the targets cannot reach are dropped at link
-# time (--gc-sections), so a parser's file may call code this build does not compile
+# time (lld --gc-sections; ASan's global metadata and the coverage counters must let them
+# go: -fsanitize-address-globals-dead-stripping, -z start-stop-gc), so a parser's file may
+# call code this build does not compile
 # (e.g. jobs/controller.cpp runs jobs through jobs/execute.cpp, the whole pipeline; the
 # fuzzed API never starts the controller's workers).
 if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
@@ -20,8 +22,9 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 pkg_check_modules(POLYCLIPPING REQUIRED IMPORTED_TARGET polyclipping)
 
 set(COVERIT_FUZZ_COMPILE -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
-    -fno-omit-frame-pointer -O1 -gline-tables-only -UNDEBUG -ffunction-sections -fdata-sections)
-set(COVERIT_FUZZ_LINK -fsanitize=address,undefined -fuse-ld=lld -Wl,--gc-sections)
+    -fno-omit-frame-pointer -O1 -gline-tables-only -UNDEBUG -ffunction-sections -fdata-sections
+    -fsanitize-address-globals-dead-stripping)
+set(COVERIT_FUZZ_LINK -fsanitize=address,undefined -fuse-ld=lld -Wl,--gc-sections -Wl,-z,start-stop-gc)
 
 function(coverit_fuzz_library name)
   add_library(${name} STATIC ${ARGN})
@@ -77,7 +80,11 @@ foreach(t ${COVERIT_FUZZ_TARGETS})
 endforeach()
 add_executable(fuzz_api fuzz_api.cpp)
 target_compile_options(fuzz_api PRIVATE ${COVERIT_FUZZ_COMPILE})
-target_link_options(fuzz_api PRIVATE -fsanitize=fuzzer)
+# The controller's worker threads (Controller::start, never called here: jobs are only
+# queued) run jobs through jobs/execute.cpp, i.e. the whole pipeline. ASan keeps the
+# thread bodies' vtables alive past --gc-sections, so their three calls into execute.cpp
+# stay unresolved instead of compiling the pipeline.
+target_link_options(fuzz_api PRIVATE -fsanitize=fuzzer -Wl,--unresolved-symbols=ignore-all)
 target_link_libraries(fuzz_api PRIVATE coverit_fuzz_api)
 coverit_configure_target(fuzz_api)
 
@@ -85,6 +92,7 @@ coverit_configure_target(fuzz_api)
 add_executable(make_seeds make_seeds.cpp)
 target_compile_options(make_seeds PRIVATE ${COVERIT_FUZZ_COMPILE})
 target_link_libraries(make_seeds PRIVATE coverit_fuzz_api)
+target_link_options(make_seeds PRIVATE -Wl,--unresolved-symbols=ignore-all)
 coverit_configure_target(make_seeds)
 file(GLOB_RECURSE COVERIT_FUZZ_HAND_SEEDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/seeds/*)
 add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/seeds/.stamp
