@@ -148,6 +148,8 @@ Project project_from_json(std::string_view text, const std::string& file) {
     j = json::parse(text.begin(), text.end());
   } catch (const json::parse_error& e) {
     throw UserError(file, line_of(text, e.byte), std::string("malformed JSON: ") + e.what());
+  } catch (const json::exception& e) {  // out_of_range: a number no double holds (1e400)
+    throw UserError(file, 0, std::string("malformed JSON: ") + e.what());
   }
   const Reader r(file);
   r.object(j, "", {"version", "mesh", "material", "material_overrides", "segment"});
