@@ -105,7 +105,7 @@ echo "fuzz: build ${build_s} s, runs ${run_s} s (${#targets[@]} targets x ${seco
 if [ ${#failed[@]} -gt 0 ]; then
   for t in "${failed[@]}"; do
     echo "---- $t ($dir/logs/$t.log, reproducer in $dir/findings/$t/):"
-    grep -v "^#\|^INFO\|^\s*$" "$dir/logs/$t.log" | tail -40
+    grep -v "^#\|^INFO\|^\s*$\|NEW_FUNC" "$dir/logs/$t.log" | tail -40
   done
   echo "fuzz: FAILED: ${failed[*]}"
   exit 1
