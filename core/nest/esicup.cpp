@@ -38,6 +38,8 @@ Problem read_esicup(std::string_view text, const std::string& file) {
     j = json::parse(text.begin(), text.end());
   } catch (const json::parse_error& e) {
     throw UserError(file, 0, std::string("not valid JSON (byte ") + std::to_string(e.byte) + ")");
+  } catch (const json::exception& e) {  // out_of_range: a number no double holds (1e400)
+    throw UserError(file, 0, std::string("not valid JSON: ") + e.what());
   }
   if (!j.is_object()) bad(file, "(top level)", "expected an object");
   Problem p;
