@@ -15,6 +15,8 @@ std::vector<LayoutSheet> parse_layout(const std::string& text, const std::string
     j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
     throw UserError(file, 0, std::string("not JSON: ") + e.what());
+  } catch (const nlohmann::json::exception& e) {  // out_of_range: a number no double holds (1e400)
+    throw UserError(file, 0, std::string("not JSON: ") + e.what());
   }
   auto bad = [&](const std::string& where, const std::string& what) { return UserError(file, 0, where + ": " + what); };
   if (!j.is_object() || !j.contains("sheets") || !j["sheets"].is_array())
