@@ -97,7 +97,9 @@ std::string ApiHarness::exchange(std::string_view raw) {
   }
   ::shutdown(fd, SHUT_WR);
   std::string answer;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+  // A real hang is libFuzzer's -timeout (1 s) to report, with its stack; this deadline only
+  // ends the exchange, generously, so that a loaded machine does not make false findings.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
   bool closed = false;
   for (;;) {
     // An event stream never ends by itself: its headers are the whole answer.
@@ -118,7 +120,7 @@ std::string ApiHarness::exchange(std::string_view raw) {
     answer.append(buf, static_cast<std::size_t>(n));
   }
   ::close(fd);
-  if (!closed) throw Violation("the API neither answered nor closed the connection within 1 s");
+  if (!closed) throw Violation("the API neither answered nor closed the connection within 5 s");
   for (std::size_t at = answer.find("HTTP/1.1 500"); at != std::string::npos; at = answer.find("HTTP/1.1 500", at + 1)) {
     const std::size_t body = answer.find("\r\n\r\n", at);
     const std::string_view rest = body == std::string::npos ? std::string_view() : std::string_view(answer).substr(body, 200);

@@ -7,7 +7,8 @@
 //
 // The API answers bad requests with 4xx and a JSON error; a 500 that is not a spool I/O
 // error means a route handler threw (httplib turns an escaped exception into 500), and is
-// a finding, as is a connection the server neither answers nor closes within 1 s.
+// a finding, as is a connection the server neither answers nor closes (libFuzzer's
+// -timeout reports it after 1 s; the harness gives up after 5 s).
 #include <memory>
 #include <string>
 #include <string_view>
