@@ -53,6 +53,7 @@ mkdir -p "$dir/logs" "$dir/findings"
 run_one() {
   local t=$1
   local corpus="$dir/corpus/$t" findings="$dir/findings/$t/"
+  rm -rf "$findings"  # this run's findings only
   mkdir -p "$corpus" "$findings"
   local extra=()
   [ -d "$dir/seeds/$t" ] && extra+=("$dir/seeds/$t")
