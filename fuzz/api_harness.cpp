@@ -6,6 +6,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <chrono>
 #include <filesystem>
 #include <thread>
@@ -30,7 +31,37 @@ fs::path scratch_root() {
   return base / ("coverit-fuzz-api-" + std::to_string(::getpid()) + "-" + std::to_string(serial++));
 }
 
+bool is_framing_header(std::string_view line) {
+  const std::size_t colon = line.find(':');
+  if (colon == std::string_view::npos) return false;
+  std::string name(line.substr(0, colon));
+  for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  while (!name.empty() && (name.back() == ' ' || name.back() == '\t')) name.pop_back();
+  return name == "content-length" || name == "transfer-encoding" || name == "connection" || name == "expect";
+}
+
 }  // namespace
+
+std::string frame_request(std::string_view raw) {
+  const std::size_t end = raw.find("\r\n\r\n");
+  const std::string_view head = end == std::string_view::npos ? raw : raw.substr(0, end);
+  const std::string_view body = end == std::string_view::npos ? std::string_view() : raw.substr(end + 4);
+  std::string out;
+  std::size_t at = 0;
+  for (bool first = true; at <= head.size(); first = false) {
+    std::size_t nl = head.find("\r\n", at);
+    if (nl == std::string_view::npos) nl = head.size();
+    const std::string_view line = head.substr(at, nl - at);
+    if (first || !is_framing_header(line)) {
+      out.append(line);
+      out += "\r\n";
+    }
+    at = nl + 2;
+  }
+  out += "Content-Length: " + std::to_string(body.size()) + "\r\nConnection: close\r\n\r\n";
+  out.append(body);
+  return out;
+}
 
 struct ApiHarness::Impl {
   fs::path dir = scratch_root();
@@ -76,7 +107,8 @@ struct ApiHarness::Impl {
 ApiHarness::ApiHarness() : impl_(std::make_unique<Impl>()) {}
 ApiHarness::~ApiHarness() = default;
 
-std::string ApiHarness::exchange(std::string_view raw) {
+std::string ApiHarness::exchange(std::string_view input) {
+  const std::string raw = frame_request(input);
   const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
   if (fd < 0) throw std::runtime_error("socket() failed");
   sockaddr_in addr{};
@@ -88,14 +120,15 @@ std::string ApiHarness::exchange(std::string_view raw) {
     throw std::runtime_error("cannot connect to the fuzzed API");
   }
   // The server may answer and close before it has read everything (413, a bad request
-  // line): a failed send is not a finding.
+  // line): a failed send is not a finding. The request says Connection: close, so the
+  // server closes once it has answered (a half-close would not do: httplib takes a
+  // half-closed peer for gone and does not answer).
   std::size_t sent = 0;
   while (sent < raw.size()) {
     const ssize_t n = ::send(fd, raw.data() + sent, raw.size() - sent, MSG_NOSIGNAL);
     if (n <= 0) break;
     sent += static_cast<std::size_t>(n);
   }
-  ::shutdown(fd, SHUT_WR);
   std::string answer;
   // A real hang is libFuzzer's -timeout (1 s) to report, with its stack; this deadline only
   // ends the exchange, generously, so that a loaded machine does not make false findings.

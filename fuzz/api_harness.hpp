@@ -1,9 +1,10 @@
 #pragma once
 // The HTTP API of coveritd (jobs/api_server.hpp) as a fuzz entry point: a real ApiServer
 // with its Controller, Store and Spool in a scratch folder, listening on a loopback port,
-// gets the input bytes as one raw HTTP exchange (request line, headers, body; several
-// requests when the input pipelines them). The controller is not started, so submitted
-// jobs stay queued: what is fuzzed is the request handling, not the job runs.
+// gets the input as one HTTP request: the request line and headers up to the first blank
+// line, the rest the body (frame_request). The controller is not started, so submitted
+// jobs stay queued: what is fuzzed is the request handling, not the job runs. The store
+// lives on between inputs, so an input can act on the jobs earlier ones made.
 //
 // The API answers bad requests with 4xx and a JSON error; a 500 that is not a spool I/O
 // error means a route handler threw (httplib turns an escaped exception into 500), and is
@@ -19,6 +20,12 @@ namespace coverit::fuzz {
 /// the dictionary carry it, so the fuzzer reaches the routes behind the check.
 inline constexpr std::string_view kApiToken = "fuzz0123456789abcdef0123456789abcdef";
 
+/// The input as the request sent: its request line and headers (up to the first blank
+/// line) less the ones that frame the message (Content-Length, Transfer-Encoding,
+/// Connection, Expect), then Content-Length of the rest, Connection: close, the rest as
+/// the body. So the server never waits for bytes that do not come.
+std::string frame_request(std::string_view input);
+
 class ApiHarness {
 public:
   ApiHarness();
@@ -26,9 +33,9 @@ public:
   ApiHarness(const ApiHarness&) = delete;
   ApiHarness& operator=(const ApiHarness&) = delete;
 
-  /// Sends the bytes, half-closes, returns everything the server answered. Throws
-  /// Violation on a finding (see above).
-  std::string exchange(std::string_view raw);
+  /// Sends frame_request(input), returns everything the server answered until it closed.
+  /// Throws Violation on a finding (see above).
+  std::string exchange(std::string_view input);
 
 private:
   struct Impl;

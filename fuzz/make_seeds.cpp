@@ -161,12 +161,15 @@ int main(int argc, char** argv) {
                                  "{\"kind\":\"prepare\",\"priority\":5,\"options\":{\"material\":\"felt\"},\"file\":{\"name\":\"t.obj\",\"content\":\"" + obj_json + "\"}}"));
   put("api", "submit_cut.http", http("POST", "/api/v1/jobs",
                                      "{\"kind\":\"cut\",\"device\":\"cutter\",\"file\":{\"name\":\"a.svg\",\"content_base64\":\"PHN2Zy8+\"}}"));
-  put("api", "submit_then_cancel.http",
-      http("POST", "/api/v1/jobs", "{\"kind\":\"print\",\"device\":\"printer\",\"file\":{\"name\":\"p.stl\",\"content\":\"solid x\\nendsolid x\\n\"}}") +
-          http("POST", "/api/v1/jobs/1/cancel") + http("POST", "/api/v1/jobs/1/restart") + http("GET", "/api/v1/jobs/1/artifacts") +
-          http("GET", "/api/v1/jobs/1/artifacts/p.stl"));
+  put("api", "submit_print.http",
+      http("POST", "/api/v1/jobs", "{\"kind\":\"print\",\"device\":\"printer\",\"file\":{\"name\":\"p.stl\",\"content\":\"solid x\\nendsolid x\\n\"}}"));
+  put("api", "cancel.http", http("POST", "/api/v1/jobs/1/cancel"));
+  put("api", "restart.http", http("POST", "/api/v1/jobs/1/restart"));
+  put("api", "artifacts.http", http("GET", "/api/v1/jobs/1/artifacts"));
+  put("api", "artifact.http", http("GET", "/api/v1/jobs/1/artifacts/p.stl"));
   put("api", "depends.http", http("POST", "/api/v1/jobs", "{\"kind\":\"cut\",\"device\":\"cutter\",\"depends_on\":1}"));
-  put("api", "pause_resume.http", http("POST", "/api/v1/jobs/1/pause") + http("POST", "/api/v1/jobs/1/resume"));
+  put("api", "pause.http", http("POST", "/api/v1/jobs/1/pause"));
+  put("api", "resume.http", http("POST", "/api/v1/jobs/1/resume"));
   put("api", "events.http", http("GET", "/api/v1/events?since=0&job=1"));
 
   // Hand-made seeds kept with the sources.

@@ -89,7 +89,8 @@ TEST(FuzzRegression, EntryPointsTakeValidAndRefusedInput) {
 TEST(FuzzRegression, ApiAnswersEveryRoute) {
   const std::string token(coverit::fuzz::kApiToken);
   coverit::fuzz::ApiHarness api;
-  EXPECT_NE(api.exchange("GET /api/v1/health HTTP/1.1\r\nHost: x\r\n\r\n").find("HTTP/1.1 200"), std::string::npos);
+  const std::string health = api.exchange("GET /api/v1/health HTTP/1.1\r\nHost: x\r\n\r\n");
+  EXPECT_NE(health.find("HTTP/1.1 200"), std::string::npos) << health;
   EXPECT_NE(api.exchange("GET /api/v1/jobs HTTP/1.1\r\nHost: x\r\n\r\n").find("HTTP/1.1 401"), std::string::npos);
   EXPECT_NE(api.exchange("GET /api/v1/jobs HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer " + token + "\r\n\r\n").find("HTTP/1.1 200"),
             std::string::npos);
