@@ -6,9 +6,13 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <optional>
 #include <thread>
 
 #include "fuzz/entry_points.hpp"
@@ -42,7 +46,28 @@ bool is_framing_header(std::string_view line) {
 
 }  // namespace
 
-std::string frame_request(std::string_view raw) {
+// METHOD SP /TARGET SP HTTP/1.x, a method httplib knows, the target without spaces or control bytes: what
+// httplib needs to answer at all (it waits for more on a malformed request line, as it
+// may: that is httplib's parser, not the API's request handling).
+bool is_request_line(std::string_view line) {
+  const std::size_t a = line.find(' ');
+  const std::size_t b = a == std::string_view::npos ? a : line.find(' ', a + 1);
+  if (a == 0 || b == std::string_view::npos || b == a + 1) return false;
+  // httplib 0.11 neither answers nor closes on a method it does not know (it holds the
+  // connection until its read timeout): the methods it knows only.
+  static const std::string_view methods[] = {"GET", "HEAD", "POST", "PUT", "DELETE", "OPTIONS", "PATCH"};
+  if (std::find(std::begin(methods), std::end(methods), line.substr(0, a)) == std::end(methods)) return false;
+  const std::string_view target = line.substr(a + 1, b - a - 1);
+  if (target[0] != '/') return false;
+  // Nor on a target with a second '?' (its request-line pattern fails): one query at most.
+  if (std::count(target.begin(), target.end(), '?') > 1) return false;
+  for (char c : target)
+    if (static_cast<unsigned char>(c) <= ' ' || static_cast<unsigned char>(c) >= 0x7f) return false;
+  const std::string_view version = line.substr(b + 1);
+  return version == "HTTP/1.1" || version == "HTTP/1.0";
+}
+
+std::optional<std::string> frame_request(std::string_view raw) {
   const std::size_t end = raw.find("\r\n\r\n");
   const std::string_view head = end == std::string_view::npos ? raw : raw.substr(0, end);
   const std::string_view body = end == std::string_view::npos ? std::string_view() : raw.substr(end + 4);
@@ -52,7 +77,11 @@ std::string frame_request(std::string_view raw) {
     std::size_t nl = head.find("\r\n", at);
     if (nl == std::string_view::npos) nl = head.size();
     const std::string_view line = head.substr(at, nl - at);
-    if (first || !is_framing_header(line)) {
+    if (first && !is_request_line(line)) return std::nullopt;
+    bool header = line.find(':') != std::string_view::npos && line[0] != ' ' && line[0] != '\t';
+    for (char c : line)  // httplib waits on a header line with control bytes: printable ASCII only
+      if ((static_cast<unsigned char>(c) < ' ' && c != '\t') || static_cast<unsigned char>(c) >= 0x7f) header = false;
+    if (first || (header && !is_framing_header(line))) {
       out.append(line);
       out += "\r\n";
     }
@@ -108,7 +137,10 @@ ApiHarness::ApiHarness() : impl_(std::make_unique<Impl>()) {}
 ApiHarness::~ApiHarness() = default;
 
 std::string ApiHarness::exchange(std::string_view input) {
-  const std::string raw = frame_request(input);
+  const std::optional<std::string> framed = frame_request(input);
+  if (!framed) return {};
+  const std::string& raw = *framed;
+  if (std::getenv("COVERIT_FUZZ_API_SHOW")) std::fprintf(stderr, "---- request:\n%s\n----\n", raw.c_str());
   const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
   if (fd < 0) throw std::runtime_error("socket() failed");
   sockaddr_in addr{};

@@ -11,6 +11,7 @@
 // a finding, as is a connection the server neither answers nor closes (libFuzzer's
 // -timeout reports it after 1 s; the harness gives up after 5 s).
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -20,11 +21,12 @@ namespace coverit::fuzz {
 /// the dictionary carry it, so the fuzzer reaches the routes behind the check.
 inline constexpr std::string_view kApiToken = "fuzz0123456789abcdef0123456789abcdef";
 
-/// The input as the request sent: its request line and headers (up to the first blank
-/// line) less the ones that frame the message (Content-Length, Transfer-Encoding,
-/// Connection, Expect), then Content-Length of the rest, Connection: close, the rest as
-/// the body. So the server never waits for bytes that do not come.
-std::string frame_request(std::string_view input);
+/// The input as the request sent: its request line, its header lines (NAME: VALUE in
+/// printable ASCII, up to the first blank line) less the ones that frame the message (Content-Length,
+/// Transfer-Encoding, Connection, Expect), then Content-Length of the rest, Connection:
+/// close, the rest as the body. So the server never waits for bytes that do not come.
+/// nullopt (nothing is sent) when the first line is not METHOD /TARGET HTTP/1.x.
+std::optional<std::string> frame_request(std::string_view input);
 
 class ApiHarness {
 public:
@@ -33,7 +35,8 @@ public:
   ApiHarness(const ApiHarness&) = delete;
   ApiHarness& operator=(const ApiHarness&) = delete;
 
-  /// Sends frame_request(input), returns everything the server answered until it closed.
+  /// Sends frame_request(input), returns everything the server answered until it closed
+  /// ("" when nothing was sent).
   /// Throws Violation on a finding (see above).
   std::string exchange(std::string_view input);
 
