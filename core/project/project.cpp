@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cmath>
 
 #include "core/common/error.hpp"
 #include "core/mesh/mesh_io.hpp"
@@ -225,7 +226,9 @@ Project project_from_json(std::string_view text, const std::string& file) {
         if (!o.contains("normal")) r.fail(path + ".normal", "is missing");
         const Vec3 n = r.point(o["normal"], path + ".normal");
         if (!(norm(n) > 0)) r.fail(path + ".normal", "must not be zero");
-        p.constraints.planes.push_back({normalized(n)});
+        // A normal saved by us is unit already: kept bit for bit, as renormalising it can
+        // move its last digit, and save → load → save must give the same file.
+        p.constraints.planes.push_back({std::abs(norm(n) - 1) <= 1e-12 ? n : normalized(n)});
       }
     }
     SegmentOptions& so = p.segment;
