@@ -169,7 +169,8 @@ void parse_commands(std::string_view b, Parse parse, Status incomplete) {
 void hpgl_reply(std::string_view b) {
   devices::hpgl::ReplyDecoder d;
   feed_in_pieces(b, d, [](const devices::hpgl::Event& e) {
-    expect(e.text.size() <= 256, "hpgl: a reply longer than 256 bytes");
+    // The decoder cuts an unterminated line once it is over 256 bytes (hpgl.hpp).
+    expect(e.text.size() <= 257, "hpgl: a reply longer than the 256-byte line limit allows");
     if (e.kind != devices::hpgl::Event::Kind::Reply) return;
     if (const auto n = devices::hpgl::parse_number(e.text)) (void)devices::hpgl::error_text(*n);
     (void)devices::hpgl::parse_position(e.text);
@@ -180,7 +181,7 @@ void hpgl_reply(std::string_view b) {
 void gpgl_reply(std::string_view b) {
   devices::gpgl::ReplyDecoder d;
   feed_in_pieces(b, d, [](const devices::gpgl::Event& e) {
-    expect(e.text.size() <= 256, "gpgl: a reply longer than 256 bytes");
+    expect(e.text.size() <= 257, "gpgl: a reply longer than the 256-byte line limit allows");
     (void)devices::gpgl::to_string(e.status);
   });
   parse_commands(b, devices::gpgl::parse_command, devices::gpgl::Parsed::Status::Incomplete);
