@@ -197,7 +197,7 @@ std::string ApiHarness::exchange(std::string_view input) {
 void run_api(std::string_view bytes) {
   static std::unique_ptr<ApiHarness> harness;
   static int used = 0;
-  if (!harness || ++used % 2000 == 0) {
+  if (!harness || ++used % 500 == 0) {
     harness.reset();
     harness = std::make_unique<ApiHarness>();
   }

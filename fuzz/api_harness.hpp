@@ -45,7 +45,7 @@ private:
   std::unique_ptr<Impl> impl_;
 };
 
-/// One input through a harness made on first use, renewed every 2000 inputs so that the
+/// One input through a harness made on first use, renewed every 500 inputs so that the
 /// job table stays small (a listing of every job stays fast).
 void run_api(std::string_view bytes);
 
