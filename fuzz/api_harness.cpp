@@ -8,6 +8,8 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
+#include <cstring>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -141,15 +143,21 @@ std::string ApiHarness::exchange(std::string_view input) {
   if (!framed) return {};
   const std::string& raw = *framed;
   if (std::getenv("COVERIT_FUZZ_API_SHOW")) std::fprintf(stderr, "---- request:\n%s\n----\n", raw.c_str());
-  const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
-  if (fd < 0) throw std::runtime_error("socket() failed");
   sockaddr_in addr{};
   addr.sin_family = AF_INET;
   addr.sin_port = htons(static_cast<std::uint16_t>(impl_->port));
   addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::connect(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) != 0) {
+  // Thousands of connections a second can run the loopback out of ports for a moment
+  // (EADDRNOTAVAIL): that is the harness's, so it tries again for up to 2 s.
+  int fd = -1;
+  for (int attempt = 0;; ++attempt) {
+    fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    if (fd < 0) throw std::runtime_error(std::string("socket(): ") + std::strerror(errno));
+    if (::connect(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) == 0) break;
+    const int err = errno;
     ::close(fd);
-    throw std::runtime_error("cannot connect to the fuzzed API");
+    if (attempt >= 200) throw std::runtime_error(std::string("cannot connect to the fuzzed API: ") + std::strerror(err));
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   // The server may answer and close before it has read everything (413, a bad request
   // line): a failed send is not a finding. The request says Connection: close, so the
