@@ -194,10 +194,12 @@ std::string ApiHarness::exchange(std::string_view input) {
   }
   ::close(fd);
   if (!closed) throw Violation("the API neither answered nor closed the connection within 5 s");
-  for (std::size_t at = answer.find("HTTP/1.1 500"); at != std::string::npos; at = answer.find("HTTP/1.1 500", at + 1)) {
-    const std::size_t body = answer.find("\r\n\r\n", at);
+  // One request per connection: the status line is the answer's first line (a body may
+  // quote "HTTP/1.1 500" back, e.g. in a refused file name).
+  if (answer.rfind("HTTP/1.1 500", 0) == 0) {
+    const std::size_t body = answer.find("\r\n\r\n");
     const std::string_view rest = body == std::string::npos ? std::string_view() : std::string_view(answer).substr(body, 200);
-    if (rest.find("\"spool\"") == std::string_view::npos) throw Violation("the API answered 500 (a handler threw): " + answer.substr(at, 400));
+    if (rest.find("\"spool\"") == std::string_view::npos) throw Violation("the API answered 500 (a handler threw): " + answer.substr(0, 400));
   }
   return answer;
 }
