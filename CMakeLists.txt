@@ -27,6 +27,14 @@ include(GNUInstallDirs)
 # source tree they were built from is gone (COVERIT_PROFILES overrides both).
 set(COVERIT_INSTALLED_PROFILES "${CMAKE_INSTALL_FULL_DATADIR}/coverit/firmware_profiles")
 
+# The fuzz build (scripts/fuzz.sh, docs/fuzzing.md): clang, only the libFuzzer targets of
+# fuzz/ and the sources they need; nothing else of the project is configured.
+option(COVERIT_FUZZ "Build only the libFuzzer targets under fuzz/ (needs clang)" OFF)
+if(COVERIT_FUZZ)
+  add_subdirectory(fuzz)
+  return()
+endif()
+
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # README command 2: install, build and run every test: the Release build, then the
-# same tests again under AddressSanitizer + UBSan, then the threaded parts under
-# ThreadSanitizer (each stage can be skipped: COVERIT_SKIP_ASAN=1, COVERIT_SKIP_TSAN=1).
+# same tests again under AddressSanitizer + UBSan, the threaded parts under
+# ThreadSanitizer, then every fuzz target for 60 s (each stage can be skipped:
+# COVERIT_SKIP_ASAN=1, COVERIT_SKIP_TSAN=1, COVERIT_SKIP_FUZZ=1).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
@@ -35,3 +36,5 @@ if [ "${COVERIT_SKIP_TSAN:-0}" != "1" ]; then
   (cd build-tsan && TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" "${norandom[@]}" \
      ctest --output-on-failure -j "$(nproc)" -R "$tsan_tests")
 fi
+# The parsers of outside input under libFuzzer + ASan/UBSan (docs/fuzzing.md).
+scripts/fuzz.sh 60

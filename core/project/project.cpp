@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cmath>
 
 #include "core/common/error.hpp"
 #include "core/mesh/mesh_io.hpp"
@@ -148,6 +149,8 @@ Project project_from_json(std::string_view text, const std::string& file) {
     j = json::parse(text.begin(), text.end());
   } catch (const json::parse_error& e) {
     throw UserError(file, line_of(text, e.byte), std::string("malformed JSON: ") + e.what());
+  } catch (const json::exception& e) {  // out_of_range: a number no double holds (1e400)
+    throw UserError(file, 0, std::string("malformed JSON: ") + e.what());
   }
   const Reader r(file);
   r.object(j, "", {"version", "mesh", "material", "material_overrides", "segment"});
@@ -223,7 +226,9 @@ Project project_from_json(std::string_view text, const std::string& file) {
         if (!o.contains("normal")) r.fail(path + ".normal", "is missing");
         const Vec3 n = r.point(o["normal"], path + ".normal");
         if (!(norm(n) > 0)) r.fail(path + ".normal", "must not be zero");
-        p.constraints.planes.push_back({normalized(n)});
+        // A normal saved by us is unit already: kept bit for bit, as renormalising it can
+        // move its last digit, and save → load → save must give the same file.
+        p.constraints.planes.push_back({std::abs(norm(n) - 1) <= 1e-12 ? n : normalized(n)});
       }
     }
     SegmentOptions& so = p.segment;
