@@ -27,7 +27,7 @@ DaemonConfig parse_config(const std::string& text, const std::string& file) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error, or out_of_range: a number no double holds (1e400)
     throw UserError(file, 0, std::string("not valid JSON: ") + e.what());
   }
   if (!j.is_object()) throw UserError(file, 0, "the configuration must be a JSON object");

@@ -138,5 +138,6 @@ TEST(Detect, ConfigTakesSerialNumberAndPollInterval) {
   ASSERT_EQ(c.devices.size(), 1u);
   EXPECT_EQ(c.devices[0].serial_number, "CZPX1");
   EXPECT_THROW(parse_config(R"({"port_poll_ms": -1, "devices": {}})", "c.json"), UserError);
+  EXPECT_THROW(parse_config(R"({"port_poll_ms": 1e400, "devices": {}})", "c.json"), UserError);  // no double holds it
   EXPECT_THROW(parse_config(R"({"devices": {"p": {"profile": "prusa-mk3s", "port": "/dev/ttyACM0", "serial_number": 5}}})", "c.json"), UserError);
 }
