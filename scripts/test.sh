@@ -5,9 +5,14 @@
 # COVERIT_SKIP_ASAN=1, COVERIT_SKIP_TSAN=1, COVERIT_SKIP_FUZZ=1).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+t0=$(date +%s)
+stage() { echo "test.sh: $1 done at $(( $(date +%s) - t0 )) s"; }
 scripts/setup.sh
+stage setup
 scripts/build.sh build
+stage "release build"
 (cd build && ctest --output-on-failure -j "$(nproc)")
+stage "release tests"
 if [ "${COVERIT_SKIP_ASAN:-0}" != "1" ]; then
   # -O1 with line tables only: the sanitizer build compiles about a third faster than
   # -O2 -g and still names every frame by file and line.
@@ -16,6 +21,7 @@ if [ "${COVERIT_SKIP_ASAN:-0}" != "1" ]; then
   # fontconfig's process-lifetime cache is not ours to free: tests/lsan_third_party.supp.
   (cd build-asan && ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS="suppressions=$PWD/../tests/lsan_third_party.supp" \
      ctest --output-on-failure -j "$(nproc)")
+  stage "asan build + tests"
 fi
 if [ "${COVERIT_SKIP_TSAN:-0}" != "1" ]; then
   # The threaded parts under ThreadSanitizer (docs/soak.md): device drivers and transports
@@ -35,6 +41,8 @@ if [ "${COVERIT_SKIP_TSAN:-0}" != "1" ]; then
   setarch "$(uname -m)" -R true 2>/dev/null && norandom=(setarch "$(uname -m)" -R)
   (cd build-tsan && TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" "${norandom[@]}" \
      ctest --output-on-failure -j "$(nproc)" -R "$tsan_tests")
+  stage "tsan build + tests"
 fi
 # The parsers of outside input under libFuzzer + ASan/UBSan (docs/fuzzing.md).
 scripts/fuzz.sh 60
+stage fuzz
