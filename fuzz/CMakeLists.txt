@@ -54,7 +54,8 @@ coverit_fuzz_library(coverit_fuzz_devices
   ${S}/devices/protocol/toolpath.cpp ${S}/devices/protocol/numbers.cpp ${S}/devices/protocol/hpgl.cpp
   ${S}/devices/protocol/gpgl.cpp ${S}/devices/protocol/grbl.cpp ${S}/devices/protocol/marlin.cpp
   ${S}/devices/plan/layout_input.cpp)
-target_compile_definitions(coverit_fuzz_devices PRIVATE COVERIT_SOURCE_DIR="${S}")
+target_compile_definitions(coverit_fuzz_devices PRIVATE COVERIT_SOURCE_DIR="${S}"
+                           COVERIT_INSTALLED_PROFILES="${COVERIT_INSTALLED_PROFILES}")
 target_link_libraries(coverit_fuzz_devices PUBLIC coverit_fuzz_core PRIVATE tinyxml2::tinyxml2)
 
 # The daemon's request handling: API server, controller (never started), store, spool.
