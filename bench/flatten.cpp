@@ -3,11 +3,13 @@
 //
 // Two kinds of input charts per mesh (meshes scaled to 100 mm like bench_segment):
 //   seg      real segmentation (core/segment, D-Charts) with the material's tolerance
+//   cover    what `coverit cover` makes: seg, then flattening's splits fed back to
+//            segmentation as hard seams (core/project/pipeline.hpp, resegment_rounds)
 //   standin  region growing by normal deviation (tests/support/standin_charts.hpp)
 // The baselines run on our final patches' face sets (the same disks), scaled to true
 // area, measured with the same stretch code; "worse" counts patches whose L2 is above
 // plain LSCM's on the same patch.
-// Usage: bench_flatten [--only seg|standin] [--mesh NAME] [DATA_DIR] [MAX_ANGLE_DEG]
+// Usage: bench_flatten [--only seg|cover|standin] [--mesh NAME] [DATA_DIR] [MAX_ANGLE_DEG]
 // (defaults: both, all meshes, data/, 40).
 #include <algorithm>
 #include <chrono>
@@ -22,6 +24,7 @@
 #include "core/flatten/flatten.hpp"
 #include "core/flatten/simple_polygon.hpp"
 #include "core/material/material.hpp"
+#include "core/project/pipeline.hpp"
 #include "core/project/project.hpp"
 #include "core/segment/segment.hpp"
 #include "core/mesh/mesh_io.hpp"
@@ -107,21 +110,15 @@ Stats ours_stats(const FlattenResult& r, double ms) {
   return s;
 }
 
-// Our flattening of `ids` with each material; baselines beside the first (felt).
-void run_set(const Mesh& m, const std::string& name, const std::string& kind, const std::vector<int>& ids,
-             const Material& mat, bool baselines) {
-  int k = 0;
-  for (int id : ids) k = std::max(k, id + 1);
-  FlattenOptions o;
-  o.material = mat;
-  const auto t0 = std::chrono::steady_clock::now();
-  const FlattenResult r = flatten({m, ids}, o);
-  Stats ours = ours_stats(r, ms_since(t0));
+// One flattening's row, with the CGAL baselines on the same patches when asked.
+void report_set(const Mesh& m, const std::string& name, const std::string& kind, const FlattenResult& r, double ms,
+                int input_charts, const Material& mat, bool baselines) {
+  Stats ours = ours_stats(r, ms);
   const std::string label = kind + "/" + mat.name;
   if (!baselines) {
     row(name.c_str(), label.c_str(), ours, r.splits.size());
-    std::printf("%-13s %-14s (input charts %d, splits after seams %d, seam rounds %d)\n", name.c_str(), "", k,
-                r.revalidation_splits, r.seam_rounds);
+    std::printf("%-13s %-14s (input charts %d, splits after seams %d, seam rounds %d)\n", name.c_str(), "",
+                input_charts, r.revalidation_splits, r.seam_rounds);
     return;
   }
   const Stats lscm = baseline(m, r, false);
@@ -131,15 +128,47 @@ void run_set(const Mesh& m, const std::string& name, const std::string& kind, co
       ours.worst_excess = std::max(ours.worst_excess, ours.l2[i] - lscm.l2[i]);
     }
   row(name.c_str(), label.c_str(), ours, r.splits.size());
-  std::printf("%-13s %-14s (input charts %d, splits after seams %d, seam rounds %d)\n", name.c_str(), "", k,
-              r.revalidation_splits, r.seam_rounds);
+  std::printf("%-13s %-14s (input charts %d, splits after seams %d, seam rounds %d)\n", name.c_str(), "",
+              input_charts, r.revalidation_splits, r.seam_rounds);
   row(name.c_str(), (kind + "/cgal-lscm").c_str(), lscm, 0);
   const Stats arap = baseline(m, r, true);
   row(name.c_str(), (kind + "/cgal-arap").c_str(), arap, 0);
   std::printf("%-13s ratios: mean L2 ours/lscm %.4f, ours/arap %.4f; time ours/cgal-arap %.3f; worst L2 excess over "
-              "lscm on one patch %.5f\n",
+              "lscm on one patch %.3g\n",
               name.c_str(), ours.mean_l2 / lscm.mean_l2, ours.mean_l2 / arap.mean_l2, ours.ms / arap.ms,
               ours.worst_excess);
+}
+
+// Our flattening of `ids` with one material; baselines when asked (felt).
+void run_set(const Mesh& m, const std::string& name, const std::string& kind, const std::vector<int>& ids,
+             const Material& mat, bool baselines) {
+  int k = 0;
+  for (int id : ids) k = std::max(k, id + 1);
+  FlattenOptions o;
+  o.material = mat;
+  const auto t0 = std::chrono::steady_clock::now();
+  const FlattenResult r = flatten({m, ids}, o);
+  report_set(m, name, kind, r, ms_since(t0), k, mat, baselines);
+}
+
+// What `coverit cover` makes: segmentation, flattening, and flattening's splits fed back
+// to segmentation as hard seams (CoverOptions::resegment_rounds); the time is all of it.
+void run_cover_set(const Mesh& m, const std::string& name, const std::string& material, bool baselines) {
+  Project project;
+  project.material = material;
+  CoverOptions o;
+  o.make_print = false;
+  o.make_guide = false;
+  o.nest_seconds = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  const CoverResult c = run_cover(m, project, o);
+  const double ms = ms_since(t0);
+  const Resegmentation& rs = c.resegmentation;
+  std::printf("%-13s %-14s cover (%s): re-segmented %d rounds with %zu seam edges, patches %zu -> %zu, splits %zu -> "
+              "%zu, %s\n",
+              name.c_str(), "", material.c_str(), rs.rounds, rs.seam_edges, rs.patches_before, rs.patches_after,
+              rs.splits_before, rs.splits_after, rs.accepted ? "kept" : "first kept");
+  report_set(m, name, "cover", c.flattening, ms, static_cast<int>(c.segmentation.charts.size()), c.material, baselines);
 }
 
 }  // namespace
@@ -183,6 +212,10 @@ int main(int argc, char** argv) {
         const std::vector<int> ids(s.chart_of_face.begin(), s.chart_of_face.end());
         run_set(m, name, "seg", ids, *mat, mat == &felt);
       }
+    }
+    if (only.empty() || only == "cover") {
+      run_cover_set(m, name, "felt", true);
+      run_cover_set(m, name, "paper", false);
     }
     if (only.empty() || only == "standin") {
       const std::vector<int> ids = standin::charts_by_normal(m, angle);

@@ -34,6 +34,7 @@ struct CoverArgs {
   double voxel_mm = 0;
   double groove_width_mm = 0.8;
   double groove_depth_mm = 0.6;
+  int resegment_rounds = 3;
   bool no_print = false;
   bool no_guide = false;
   std::string page = "a4";
@@ -76,6 +77,14 @@ nlohmann::json report_json(const CoverResult& r, const LoadResult& loaded, const
                       {"self_overlap", p.self_overlap},
                       {"boundary_loops", p.boundary_loops}});
   j["charts"] = charts;
+  const Resegmentation& rs = r.resegmentation;
+  j["resegmentation"] = {{"rounds", rs.rounds},
+                         {"seam_edges", rs.seam_edges},
+                         {"patches_before", rs.patches_before},
+                         {"splits_before", rs.splits_before},
+                         {"patches", rs.patches_after},
+                         {"splits", rs.splits_after},
+                         {"accepted", rs.accepted}};
   j["seams"] = {{"count", r.flattening.seams.size()}, {"max_length_mismatch", r.flattening.max_length_mismatch}};
   // Nested layouts run along x (the roll's length); the shelf layout along y.
   const double roll_width = r.nesting ? r.layout.drawing.height_mm : r.layout.drawing.width_mm;
@@ -169,6 +178,7 @@ void run_cover_command(const CoverArgs& a, const GlobalOptions& g) {
     throw UserError("--groove-depth-mm", 0, "must be ≥ 0 mm (0 = no grooves)");
   co.groove_width_mm = a.groove_width_mm;
   co.groove_depth_mm = a.groove_depth_mm;
+  co.resegment_rounds = a.resegment_rounds;
   co.make_print = !a.no_print;
   co.make_guide = !a.no_guide;
   if (g.verbose)
@@ -239,6 +249,10 @@ void register_cover(CLI::App& app, GlobalOptions& g) {
   sub->add_option("--groove-width-mm", args->groove_width_mm, "Width of the grooves etched along the seams on the print, mm")
       ->capture_default_str();
   sub->add_option("--groove-depth-mm", args->groove_depth_mm, "Depth of those grooves, mm (0 = no grooves)")
+      ->capture_default_str();
+  sub->add_option("--resegment-rounds", args->resegment_rounds,
+                  "Rounds of re-segmenting with flattening's splits as hard seams (0 = never)")
+      ->check(CLI::Range(0, 10))
       ->capture_default_str();
   sub->add_flag("--no-print", args->no_print, "Skip the print (inward offset)");
   sub->add_flag("--no-guide", args->no_guide, "Skip the guides (guide.glb, assembly.pdf)");

@@ -220,6 +220,9 @@ struct Flat {
   ChartDistortion dist;
   std::vector<TriangleDistortion> tri;
   SimplicityReport simple;
+  bool frozen = false;    // held still (lscm_freeze): the seam phase moves its neighbours only
+  std::vector<Vec2> first_raw;  // the first pass's result, before any seam matching
+  double first_l2 = std::numeric_limits<double>::infinity();  // its L2 (inf: not valid)
 };
 
 // keep_within > 0: keep the current scale unless the area ratio leaves 1 ± keep_within.
@@ -557,6 +560,8 @@ FlattenResult flatten(const Charts& charts, const FlattenOptions& o) {
       std::vector<char> touched(np, 0);
       for (const Seam& s : res.seams)
         if (s.mismatch > seam_goal) touched[s.patch_a] = touched[s.patch_b] = 1;
+      for (std::size_t p = 0; p < np; ++p)
+        if (done[p].frozen) touched[p] = 0;
       // Targets from the lengths before this round (true scale), for every touched patch.
       std::vector<std::vector<double>> all_targets(np);
       for (std::size_t p = 0; p < np; ++p) {
@@ -565,7 +570,9 @@ FlattenResult flatten(const Charts& charts, const FlattenOptions& o) {
         t.resize(done[p].bedges.size());
         for (std::size_t e = 0; e < t.size(); ++e) {
           const auto [q, eq] = partner[p][e];
-          t[e] = q < 0 ? edge_len(p, e) : 0.5 * (edge_len(p, e) + edge_len(static_cast<std::size_t>(q), eq));
+          t[e] = q < 0                                   ? edge_len(p, e)
+                 : done[static_cast<std::size_t>(q)].frozen ? edge_len(static_cast<std::size_t>(q), eq)
+                                                            : 0.5 * (edge_len(p, e) + edge_len(static_cast<std::size_t>(q), eq));
         }
       }
       for (std::size_t p = 0; p < np; ++p) {
@@ -594,7 +601,7 @@ FlattenResult flatten(const Charts& charts, const FlattenOptions& o) {
     if (!o.lscm_floor) return;
     for (std::size_t p = 0; p < done.size(); ++p) {
       Flat& f = done[p];
-      if (!(f.dist.l2_stretch > f.lscm_l2) || f.lscm_raw.size() != f.raw.size()) continue;
+      if (f.frozen || !(f.dist.l2_stretch > f.lscm_l2) || f.lscm_raw.size() != f.raw.size()) continue;
       const std::vector<Vec2> seam_raw = f.raw;
       const double seam_scale = f.scale;
       auto seams_ok = [&] {
@@ -647,12 +654,71 @@ FlattenResult flatten(const Charts& charts, const FlattenOptions& o) {
     res.max_length_mismatch = measure_seams();
   };
 
+  // A patch the floor could not bring down to its LSCM (its seams bound the blend) is held
+  // still and its neighbours match their seams to it; kept only if every seam
+  // stays within the limit and no neighbour goes over the material's limits, else undone.
+  auto lscm_freeze = [&] {
+    if (!o.lscm_floor) return;
+    std::vector<std::size_t> over;
+    for (std::size_t p = 0; p < done.size(); ++p) {
+      const Flat& f = done[p];
+      if (!f.frozen && f.dist.l2_stretch > f.lscm_l2 && f.lscm_raw.size() == f.raw.size()) over.push_back(p);
+    }
+    if (over.empty()) return;
+    std::vector<std::vector<Vec2>> saved_raw(done.size());
+    std::vector<double> saved_scale(done.size());
+    std::vector<char> was_within(done.size());
+    for (std::size_t p = 0; p < done.size(); ++p) {
+      saved_raw[p] = done[p].raw;
+      saved_scale[p] = done[p].scale;
+      was_within[p] = problem_of(done[p], final_lim).empty();
+    }
+    const int rounds_before = res.seam_rounds;
+    // Held at its first-pass result when that is below the LSCM (it was, before the seams
+    // moved it), else at the LSCM start.
+    for (std::size_t p : over) {
+      Flat& f = done[p];
+      const bool first = f.first_l2 < f.lscm_l2 && f.first_raw.size() == f.raw.size();
+      f.raw = first ? f.first_raw : f.lscm_raw;
+      rescale_and_measure(f);
+      f.frozen = true;
+    }
+    seam_phase();
+    lscm_floor();
+    bool ok = res.max_length_mismatch <= o.max_seam_mismatch;
+    for (std::size_t p = 0; ok && p < done.size(); ++p) {
+      const Flat& f = done[p];
+      if (f.dist.flipped != 0 || !f.simple.simple || (was_within[p] && !problem_of(f, final_lim).empty())) ok = false;
+      if (!f.frozen && f.dist.l2_stretch > f.lscm_l2 && saved_raw[p] != f.raw) ok = false;  // moved a neighbour above its floor
+    }
+    if (ok) {
+      res.lscm_frozen += static_cast<int>(over.size());
+    } else {
+      for (std::size_t p = 0; p < done.size(); ++p) {
+        done[p].raw = saved_raw[p];
+        done[p].scale = saved_scale[p];
+        rescale_and_measure(done[p], std::min(o.seam_scale_slack, 0.8 * o.area_tolerance));
+      }
+      res.seam_rounds = rounds_before;
+      res.max_length_mismatch = measure_seams();
+    }
+    for (std::size_t p : over) done[p].frozen = false;
+  };
+
   process_queue();
   merge_pieces();
   for (int pass = 0;; ++pass) {
     build_seams();
+    for (Flat& f : done)
+      if (f.first_raw.empty()) {
+        f.first_raw = f.raw;
+        f.first_l2 = f.dist.flipped == 0 && f.simple.simple && problem_of(f, final_lim).empty()
+                         ? f.dist.l2_stretch
+                         : std::numeric_limits<double>::infinity();
+      }
     seam_phase();
     lscm_floor();
+    lscm_freeze();
     if (pass >= o.revalidation_passes) break;
     // Validate again against the material's own limits: split what went over.
     std::vector<Flat> kept;

@@ -126,6 +126,9 @@ struct FlattenResult {
   int merged_pieces = 0;  ///< split pieces merged back into a neighbour
   int lscm_kept = 0;      ///< patches whose ARAP refinement ended above its LSCM start (the start was kept)
   int lscm_floored = 0;   ///< patches moved back toward LSCM after seam matching had raised their L2 above it
+  /// patches held at their LSCM start (their neighbours matched the seams to them) where the
+  /// floor alone could not bring them down to it
+  int lscm_frozen = 0;
   std::vector<std::string> warnings;
 };
 

@@ -1,8 +1,10 @@
 #include "core/project/pipeline.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <numbers>
+#include <unordered_set>
 
 #include "core/common/error.hpp"
 #include "core/flatten/charts.hpp"
@@ -32,6 +34,8 @@ void check(const CoverOptions& o) {
     throw UserError("cover options", 0, "spacing_mm and margin_mm must be ≥ 0 mm");
   if (!(o.nest_simplify_mm > 0)) throw UserError("cover options", 0, "nest_simplify_mm must be > 0 mm");
   if (!(o.nest_notch_mm >= 0)) throw UserError("cover options", 0, "nest_notch_mm must be ≥ 0 mm");
+  if (o.resegment_rounds < 0 || o.resegment_rounds > 10)
+    throw UserError("cover options", 0, "resegment_rounds must be 0 to 10");
 }
 
 // Douglas–Peucker on a closed polygon: keeps points farther than tol from the chords.
@@ -199,6 +203,55 @@ CoverResult run_cover(const Mesh& mesh, const Project& project, const CoverOptio
   r.timings.flatten_ms = ms_since(t);
   for (const ChartSplit& s : r.flattening.splits)
     r.diagnostics.push_back("chart " + std::to_string(s.source_chart) + " split by flattening: " + s.reason);
+
+  // Splits back to segmentation: every cut flattening had to make becomes a hard seam, so
+  // the charts grow around it (smoother boundaries than a cut drawn through a chart, and
+  // segmentation may find fewer charts than a split followed by merges).
+  Resegmentation& rs = r.resegmentation;
+  rs.patches_before = rs.patches_after = r.flattening.patches.size();
+  rs.splits_before = rs.splits_after = r.flattening.splits.size();
+  SegmentConstraints cons = project.constraints;
+  std::unordered_set<std::uint64_t> fed;
+  for (int round = 0; round < o.resegment_rounds && !r.flattening.splits.empty(); ++round) {
+    std::size_t added = 0;
+    for (const ChartSplit& s : r.flattening.splits)
+      for (const auto& e : s.proposed_seam) {
+        if (e[0] >= mesh.vertices.size() || e[1] >= mesh.vertices.size() || e[0] == e[1]) continue;
+        const std::uint64_t key = (std::uint64_t{std::min(e[0], e[1])} << 32) | std::max(e[0], e[1]);
+        if (!fed.insert(key).second) continue;
+        cons.seams.push_back(SeamPolyline{{mesh.vertices[e[0]], mesh.vertices[e[1]]}});
+        ++added;
+      }
+    if (added == 0) break;
+    rs.seam_edges += added;
+    ++rs.rounds;
+    report_progress(o.progress, "segment", 0);
+    t = std::chrono::steady_clock::now();
+    SegmentResult seg = segment(ctx, cons, segment_options_for(r.material, project.segment), o.progress);
+    r.timings.segment_ms += ms_since(t);
+    report_progress(o.progress, "flatten", 0);
+    t = std::chrono::steady_clock::now();
+    std::vector<int> fc(seg.chart_of_face.begin(), seg.chart_of_face.end());
+    FlattenResult flat = flatten(Charts{mesh, std::move(fc)}, fo);
+    r.timings.flatten_ms += ms_since(t);
+    const bool fewer = flat.patches.size() < r.flattening.patches.size() ||
+                       (flat.patches.size() == r.flattening.patches.size() && flat.splits.size() < r.flattening.splits.size());
+    const bool no_worse = flat.invalid_patches <= r.flattening.invalid_patches &&
+                          flat.max_length_mismatch <= std::max(fo.max_seam_mismatch, r.flattening.max_length_mismatch);
+    r.diagnostics.push_back("re-segmented with " + std::to_string(added) + " seam edges from flattening's splits: " +
+                            std::to_string(flat.patches.size()) + " patches (" + std::to_string(flat.splits.size()) +
+                            " splits) against " + std::to_string(r.flattening.patches.size()) + " (" +
+                            std::to_string(r.flattening.splits.size()) + "), " +
+                            (fewer && no_worse ? "kept" : "not kept"));
+    if (!(fewer && no_worse)) break;
+    rs.accepted = true;
+    r.segmentation = std::move(seg);
+    r.flattening = std::move(flat);
+    rs.patches_after = r.flattening.patches.size();
+    rs.splits_after = r.flattening.splits.size();
+    for (const ChartSplit& s : r.flattening.splits)
+      r.diagnostics.push_back("chart " + std::to_string(s.source_chart) + " split by flattening: " + s.reason);
+  }
 
   // Layout.
   report_progress(o.progress, "layout", 0);

@@ -43,6 +43,10 @@ struct CoverOptions {
   /// mm, ≥ 0: the zigzag of an outline along mesh edges holds no other part, and every
   /// reflex corner costs the nester time. 0 = keep every notch.
   double nest_notch_mm = 1.0;
+  /// Rounds of feeding flattening's splits back to segmentation: the cut of every split
+  /// becomes a hard seam, the mesh is segmented and flattened again, and the new patches
+  /// are kept when they are fewer (or as many, from fewer splits). 0 = never re-segment.
+  int resegment_rounds = 3;
   ProgressFn progress;            ///< stages "segment", "flatten", "layout", "print", "grooves: …", "guide"
 };
 
@@ -50,10 +54,22 @@ struct CoverTimings {
   double segment_ms = 0, flatten_ms = 0, layout_ms = 0, print_ms = 0, groove_ms = 0, guide_ms = 0;
 };
 
+/// What feeding flattening's splits back to segmentation did (CoverOptions::resegment_rounds).
+struct Resegmentation {
+  int rounds = 0;                 ///< segment + flatten re-runs done
+  std::size_t seam_edges = 0;     ///< mesh edges of the split cuts given to segmentation as hard seams
+  std::size_t patches_before = 0; ///< patches of the first flattening
+  std::size_t splits_before = 0;  ///< its splits
+  std::size_t patches_after = 0;  ///< patches of the result kept
+  std::size_t splits_after = 0;   ///< its splits
+  bool accepted = false;          ///< a re-segmented result replaced the first one
+};
+
 struct CoverResult {
   Material material;              ///< the preset with the project's overrides applied
   SegmentResult segmentation;
   FlattenResult flattening;
+  Resegmentation resegmentation;
   std::vector<PatchOutline> outlines;
   GridLayout layout;              ///< patches on the roll (nested; shelf layout if nesting is off)
   double layout_utilization = 0;  ///< patch area ÷ (roll width × used length)

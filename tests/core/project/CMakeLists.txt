@@ -1,0 +1,1 @@
+coverit_add_test(test_core_project_pipeline pipeline_test.cpp)
