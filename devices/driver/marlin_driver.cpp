@@ -47,6 +47,7 @@ struct MarlinSession::Impl {
   int swallow_ok = 0;
   bool recovering = false;
   long recover_n = 0;
+  long desync_n = -1;  // >= 0: the printer asked for this line of an earlier run (handle() stops)
   std::deque<long> nudge_cover;
   Clock::time_point last_progress, last_nudge;
   PrintProgress progress;
@@ -133,6 +134,7 @@ struct MarlinSession::Impl {
   }
 
   void handle(Run& run, const std::vector<mp::Reply>& msgs) {
+    if (desync_n >= 0) return;  // the run is over (interrupted): nothing more counts
     const auto now = Clock::now();
     for (std::size_t i = 0; i < msgs.size(); ++i) {
       const mp::Reply& r = msgs[i];
@@ -168,6 +170,16 @@ struct MarlinSession::Impl {
         }
         case mp::ReplyKind::Resend: {
           const long n = *r.line;
+          if (n >= 0 && n < run.first_n && acked_n < run.first_n) {
+            // The printer wants a line of an earlier run (the connect handshake): it took
+            // that line garbled, unnumbered, and acknowledged it, so it refuses every line
+            // of this run, each with an error, "Resend" and an "ok" that must not count as
+            // an acknowledgement. None of this run's lines ran: stop here, interrupted, so
+            // a resume reconnects (a fresh handshake) and starts the run again. (Once a
+            // line of the run is acknowledged, such a request is a garbled number: ignored.)
+            desync_n = n;
+            return;
+          }
           if (n < run.first_n || n > sent_max_n + 1) break;  // not ours (or garbled)
           last_progress = now;
           ++progress.resends;
@@ -227,6 +239,7 @@ struct MarlinSession::Impl {
     inflight.clear();
     queued_est = 0;
     recovering = false;
+    desync_n = -1;
     nudge_cover.clear();
     last_progress = last_nudge = t0;
     const long last = run.first_n + static_cast<long>(run.count) - 1;
@@ -245,6 +258,9 @@ struct MarlinSession::Impl {
         write_raw("M112\n");
         return finish(PrintState::Cancelled, "emergency stop: M112 sent");
       }
+      if (desync_n >= 0)
+        return finish(PrintState::Interrupted, "the printer lost the line numbering of the connection (it asks for line " +
+                                                   std::to_string(desync_n) + " of the handshake): nothing of this run ran; resume to start it again");
       if (acked_n >= last) return finish(PrintState::Done, {});
       if (run.control && run.control->cancelled() && inflight.empty()) return finish(PrintState::Cancelled, "cancelled");
       if (!fatal.empty()) return finish(PrintState::Failed, fatal);

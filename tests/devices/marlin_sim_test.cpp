@@ -3,6 +3,8 @@
 // disconnect, a reset and an emergency stop each end as they must.
 #include <gtest/gtest.h>
 
+#include <span>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -194,6 +196,73 @@ TEST_P(Corruption, OnePercentBothWaysLosesNothingAndRunsNothingTwice) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Profiles, Corruption, ::testing::Values("prusa-mk3s", "generic-marlin2"));
+
+namespace {
+// Passes bytes through, but garbles the 'N' of the first line that starts "N1 M115" (the
+// connect handshake's second line), so the printer takes it unnumbered and acknowledges it.
+class GarbleHandshake : public Transport {
+public:
+  explicit GarbleHandshake(Transport& t) : t_(t) {}
+  IoStatus open(Deadline d) override { return t_.open(d); }
+  IoStatus close(Deadline d) override { return t_.close(d); }
+  IoStatus write(std::span<const std::uint8_t> data, Deadline d) override {
+    std::string s(reinterpret_cast<const char*>(data.data()), data.size());
+    if (!done_ && s.rfind("N1 M115", 0) == 0) {
+      s[0] = 'x';
+      done_ = true;
+    }
+    return t_.write(std::string_view(s), d);
+  }
+  IoStatus read(std::span<std::uint8_t> out, Deadline d) override { return t_.read(out, d); }
+  IoStatus drain(Deadline d) override { return t_.drain(d); }
+  IoStatus flush() override { return t_.flush(); }
+  bool is_open() const override { return t_.is_open(); }
+  std::string describe() const override { return t_.describe(); }
+  bool garbled() const { return done_; }
+
+private:
+  Transport& t_;
+  bool done_ = false;
+};
+}  // namespace
+
+// Found by the soak test: the printer took the handshake's "N1 M115" garbled (unnumbered)
+// and acknowledged it, so it expected N1 again and refused every line of the print, each
+// with an error, "Resend: 1" and an "ok". Those oks were counted as acknowledgements: the
+// job ended "done" with nothing executed. Now the print stops at once, interrupted, with
+// nothing run; a new session (the resume: reconnect, fresh handshake) prints every move once.
+TEST(MarlinStreaming, HandshakeLineTakenUnnumberedInterruptsBeforeAnythingRuns) {
+  for (const char* id : {"prusa-mk3s", "generic-marlin2"}) {
+    SCOPED_TRACE(id);
+    Bench b(id, {});
+    GarbleHandshake g(*b.link);
+    const TestPrint tp = make_print(3, 20);
+    const GcodeProgram prog = parse_gcode(tp.text, "square.gcode");
+    {
+      MarlinSession s(g, b.profile, fast_options());
+      ASSERT_EQ(s.connect(deadline_in(10s)), "");
+      ASSERT_TRUE(g.garbled());
+      PrintControl c;
+      const PrintResult r = s.print(prog, 0, "", c);
+      EXPECT_EQ(r.state, PrintState::Interrupted);
+      EXPECT_NE(r.error.find("line numbering"), std::string::npos) << r.error;
+      EXPECT_LT(r.progress.lines_acked, prog.lines.size());
+    }
+    b.wait_idle();
+    EXPECT_TRUE(b.moves().empty());  // nothing of the print ran
+    // The resume: a new session on the same link, a fresh handshake, the whole file.
+    MarlinSession s2(*b.link, b.profile, fast_options());
+    ASSERT_EQ(s2.connect(deadline_in(10s)), "");
+    PrintControl c;
+    const PrintResult r = s2.print(prog, 0, "", c);
+    ASSERT_TRUE(r.ok()) << r.error;
+    b.wait_idle();
+    expect_path(b.moves(), tp.moves);
+    const auto ex = b.executed();
+    ASSERT_FALSE(ex.empty());
+    expect_each_line_once(ex, ex.back() - static_cast<long>(prog.lines.size()) + 1, ex.back());
+  }
+}
 
 TEST(MarlinStreaming, LostOkIsRecoveredByTheM105Nudge) {
   for (const char* id : {"prusa-mk3s", "generic-marlin2"}) {
