@@ -201,8 +201,11 @@ CoverResult run_cover(const Mesh& mesh, const Project& project, const CoverOptio
   fo.progress = o.progress;
   r.flattening = flatten(charts, fo);
   r.timings.flatten_ms = ms_since(t);
-  for (const ChartSplit& s : r.flattening.splits)
-    r.diagnostics.push_back("chart " + std::to_string(s.source_chart) + " split by flattening: " + s.reason);
+  auto report_splits = [&r] {
+    for (const ChartSplit& s : r.flattening.splits)
+      r.diagnostics.push_back("chart " + std::to_string(s.source_chart) + " split by flattening: " + s.reason);
+  };
+  report_splits();
 
   // Splits back to segmentation: every cut flattening had to make becomes a hard seam, so
   // the charts grow around it (smoother boundaries than a cut drawn through a chart, and
@@ -249,8 +252,7 @@ CoverResult run_cover(const Mesh& mesh, const Project& project, const CoverOptio
     r.flattening = std::move(flat);
     rs.patches_after = r.flattening.patches.size();
     rs.splits_after = r.flattening.splits.size();
-    for (const ChartSplit& s : r.flattening.splits)
-      r.diagnostics.push_back("chart " + std::to_string(s.source_chart) + " split by flattening: " + s.reason);
+    report_splits();
   }
 
   // Layout.

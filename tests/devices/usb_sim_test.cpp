@@ -33,6 +33,8 @@ std::unique_ptr<simulators::UsbSimHarness> harness(const CutterProfile& p, simul
   return simulators::UsbSimHarness::create(p, so, why);
 }
 
+// Skips only when run by hand outside umockdev: every CTest entry of this file runs with
+// COVERIT_REQUIRE_UMOCKDEV=1 (tests/devices/CMakeLists.txt), where a missing harness fails.
 #define USB_HARNESS_OR_SKIP(var, profile, options)                                                  \
   std::string why_##var;                                                                            \
   auto var = harness(profile, options, &why_##var);                                                 \
