@@ -554,19 +554,7 @@ const Nfp& Engine::nfp(std::uint32_t fixed, std::uint32_t moving) const {
     co.Execute(grown, grow + arc_tol);  // chords inside the arcs: grow by the tolerance too
     out->paths = std::move(grown);
   }
-  out->minx = out->miny = std::numeric_limits<cInt>::max();
-  out->maxx = out->maxy = std::numeric_limits<cInt>::min();
-  for (const Path& r : out->paths) {
-    if (r.size() < 3) continue;
-    for (const IntPoint& q : r) {
-      out->pts.push_back(q);
-      out->minx = std::min(out->minx, q.X); out->maxx = std::max(out->maxx, q.X);
-      out->miny = std::min(out->miny, q.Y); out->maxy = std::max(out->maxy, q.Y);
-    }
-    out->ring_end.push_back(static_cast<std::uint32_t>(out->pts.size()));
-  }
-  if (out->pts.empty()) out->minx = out->miny = out->maxx = out->maxy = 0;
-  else build_grid(*out);
+  finish_nfp(*out);
   const Nfp* expected = nullptr;
   Nfp* fresh = out.release();
   if (!cache_[idx].compare_exchange_strong(expected, fresh, std::memory_order_acq_rel)) {
@@ -647,39 +635,195 @@ double boundary_distance(const Nfp& f, double px, double py) {
   return std::sqrt(best);
 }
 
+// One edge's contribution to the horizontal-ray inside test at (dx, dy): 1 flips the
+// parity, 0 does nothing, -1 means (dx, dy) lies on the edge.
+inline int ray_step(const IntPoint& a, const IntPoint& b, cInt dx, cInt dy) {
+  const bool ua = a.Y > dy, ub = b.Y > dy;
+  if (ua != ub) {
+    const cInt cr = (b.X - a.X) * (dy - a.Y) - (dx - a.X) * (b.Y - a.Y);
+    if (cr == 0) return -1;
+    return ((cr > 0) == (b.Y > a.Y)) ? 1 : 0;
+  }
+  if (a.Y == dy && b.Y == dy) return ((a.X <= dx && dx <= b.X) || (b.X <= dx && dx <= a.X)) ? -1 : 0;
+  if (a.Y == dy && a.X == dx) return -1;
+  return 0;
+}
+
+inline double seg_dist2(const IntPoint& a, const IntPoint& b, double px, double py) {
+  const double ux = static_cast<double>(b.X - a.X), uy = static_cast<double>(b.Y - a.Y);
+  const double wx = px - static_cast<double>(a.X), wy = py - static_cast<double>(a.Y);
+  const double uu = ux * ux + uy * uy;
+  double t = uu > 0 ? (wx * ux + wy * uy) / uu : 0;
+  t = std::clamp(t, 0.0, 1.0);
+  const double ex = wx - t * ux, ey = wy - t * uy;
+  return ex * ex + ey * ey;
+}
+
+// classify() on the grid: only the edges of the point's row can meet its ray.
+int classify_grid(const Nfp& f, cInt dx, cInt dy) {
+  const std::size_t row = static_cast<std::size_t>((dy - f.miny) / f.cell_h);
+  bool inside = false;
+  for (std::uint32_t i = f.row_first[row], e = f.row_first[row + 1]; i < e; ++i) {
+    const auto& s = f.segs[f.row_segs[i]];
+    const int r = ray_step(s.first, s.second, dx, dy);
+    if (r < 0) return -1;
+    if (r) inside = !inside;
+  }
+  return inside ? 1 : 0;
+}
+
+// boundary_distance() on the grid: rings of cells around the point's cell, until the
+// nearest edge found is closer than any cell not yet visited.
+double distance_grid(const Nfp& f, cInt dx, cInt dy) {
+  const int g = f.grid;
+  const int cx = static_cast<int>((dx - f.minx) / f.cell_w), cy = static_cast<int>((dy - f.miny) / f.cell_h);
+  const double px = static_cast<double>(dx), py = static_cast<double>(dy);
+  const double cw = static_cast<double>(f.cell_w), ch = static_cast<double>(f.cell_h);
+  const double ox = px - static_cast<double>(f.minx), oy = py - static_cast<double>(f.miny);
+  double best = std::numeric_limits<double>::max();
+  auto visit = [&](int x, int y) {
+    const std::size_t c = static_cast<std::size_t>(y) * g + x;
+    for (std::uint32_t i = f.cell_first[c], e = f.cell_first[c + 1]; i < e; ++i) {
+      const auto& s = f.segs[f.cell_segs[i]];
+      best = std::min(best, seg_dist2(s.first, s.second, px, py));
+    }
+  };
+  for (int r = 0;; ++r) {
+    const int x0 = cx - r, x1 = cx + r, y0 = cy - r, y1 = cy + r;
+    if (r == 0) {
+      visit(cx, cy);
+    } else {
+      for (int x = std::max(0, x0); x <= std::min(g - 1, x1); ++x) {
+        if (y0 >= 0) visit(x, y0);
+        if (y1 < g) visit(x, y1);
+      }
+      for (int y = std::max(0, y0 + 1); y <= std::min(g - 1, y1 - 1); ++y) {
+        if (x0 >= 0) visit(x0, y);
+        if (x1 < g) visit(x1, y);
+      }
+    }
+    if (x0 <= 0 && y0 <= 0 && x1 >= g - 1 && y1 >= g - 1) break;  // every cell visited
+    // Distance from the point to the nearest side of the visited block that has cells
+    // beyond it: every unvisited edge is at least that far.
+    double lb = std::numeric_limits<double>::max();
+    if (x0 > 0) lb = std::min(lb, ox - x0 * cw);
+    if (x1 < g - 1) lb = std::min(lb, (x1 + 1) * cw - ox);
+    if (y0 > 0) lb = std::min(lb, oy - y0 * ch);
+    if (y1 < g - 1) lb = std::min(lb, (y1 + 1) * ch - oy);
+    if (best <= lb * lb) break;
+  }
+  return std::sqrt(best);
+}
+
 void build_grid(Nfp& f) {
   const std::size_t edges = f.pts.size();
   if (edges < 8) return;
-  const int g = std::clamp(static_cast<int>(std::sqrt(static_cast<double>(edges)) * 3), 8, 48);
+  const int g = std::clamp(static_cast<int>(std::sqrt(static_cast<double>(edges)) * 3), 8, 64);
   f.grid = g;
   f.cell_w = (f.maxx - f.minx) / g + 1;
   f.cell_h = (f.maxy - f.miny) / g + 1;
   f.cells.assign(static_cast<std::size_t>(g) * g, 0);
+  f.segs.clear();
+  f.segs.reserve(edges);
   std::uint32_t start = 0;
   for (std::uint32_t end : f.ring_end) {
-    for (std::uint32_t i = start; i < end; ++i) {
-      const IntPoint a = f.pts[i];
-      const IntPoint b = f.pts[i + 1 == end ? start : i + 1];
-      const int cx0 = static_cast<int>((std::min(a.X, b.X) - 1 - f.minx) / f.cell_w);
-      const int cx1 = static_cast<int>((std::max(a.X, b.X) + 1 - f.minx) / f.cell_w);
-      const int cy0 = static_cast<int>((std::min(a.Y, b.Y) - 1 - f.miny) / f.cell_h);
-      const int cy1 = static_cast<int>((std::max(a.Y, b.Y) + 1 - f.miny) / f.cell_h);
-      for (int cy = std::max(0, cy0); cy <= std::min(g - 1, cy1); ++cy)
-        for (int cx = std::max(0, cx0); cx <= std::min(g - 1, cx1); ++cx) f.cells[static_cast<std::size_t>(cy) * g + cx] = 2;
-    }
+    for (std::uint32_t i = start; i < end; ++i) f.segs.push_back({f.pts[i], f.pts[i + 1 == end ? start : i + 1]});
     start = end;
+  }
+  // Cell and row ranges of each edge (one unit of slack each side), counted, then filled.
+  const std::size_t ncell = static_cast<std::size_t>(g) * g;
+  f.cell_first.assign(ncell + 1, 0);
+  f.row_first.assign(static_cast<std::size_t>(g) + 1, 0);
+  auto range = [&](const std::pair<IntPoint, IntPoint>& s, int& cx0, int& cx1, int& cy0, int& cy1) {
+    const IntPoint a = s.first, b = s.second;
+    cx0 = std::max(0, static_cast<int>((std::min(a.X, b.X) - 1 - f.minx) / f.cell_w));
+    cx1 = std::min(g - 1, static_cast<int>((std::max(a.X, b.X) + 1 - f.minx) / f.cell_w));
+    cy0 = std::max(0, static_cast<int>((std::min(a.Y, b.Y) - 1 - f.miny) / f.cell_h));
+    cy1 = std::min(g - 1, static_cast<int>((std::max(a.Y, b.Y) + 1 - f.miny) / f.cell_h));
+  };
+  // Cells an edge meets: per row of its box, the columns its (slightly widened) span
+  // over that row's y-range covers.
+  auto for_cells = [&](const std::pair<IntPoint, IntPoint>& s, auto&& fn) {
+    int cx0, cx1, cy0, cy1;
+    range(s, cx0, cx1, cy0, cy1);
+    const double ax = static_cast<double>(s.first.X), ay = static_cast<double>(s.first.Y);
+    const double bx = static_cast<double>(s.second.X), by = static_cast<double>(s.second.Y);
+    for (int cy = cy0; cy <= cy1; ++cy) {
+      int lo = cx0, hi = cx1;
+      if (ay != by && cx1 > cx0) {
+        const double y0 = static_cast<double>(f.miny + static_cast<cInt>(cy) * f.cell_h) - 1;
+        const double y1 = y0 + static_cast<double>(f.cell_h) + 2;
+        double t0 = (y0 - ay) / (by - ay), t1 = (y1 - ay) / (by - ay);
+        if (t0 > t1) std::swap(t0, t1);
+        t0 = std::clamp(t0, 0.0, 1.0);
+        t1 = std::clamp(t1, 0.0, 1.0);
+        const double xa = ax + t0 * (bx - ax), xb = ax + t1 * (bx - ax);
+        const double xl = std::min(xa, xb) - 2, xr = std::max(xa, xb) + 2;
+        lo = std::max(cx0, static_cast<int>(std::floor((xl - static_cast<double>(f.minx)) / static_cast<double>(f.cell_w))));
+        hi = std::min(cx1, static_cast<int>(std::floor((xr - static_cast<double>(f.minx)) / static_cast<double>(f.cell_w))));
+      }
+      for (int cx = lo; cx <= hi; ++cx) fn(cy, cx);
+    }
+  };
+  for (const auto& s : f.segs) {
+    int cx0, cx1, cy0, cy1;
+    range(s, cx0, cx1, cy0, cy1);
+    for (int cy = cy0; cy <= cy1; ++cy) ++f.row_first[static_cast<std::size_t>(cy) + 1];
+    for_cells(s, [&](int cy, int cx) { ++f.cell_first[static_cast<std::size_t>(cy) * g + cx + 1]; });
+  }
+  for (std::size_t i = 0; i < ncell; ++i) f.cell_first[i + 1] += f.cell_first[i];
+  for (int i = 0; i < g; ++i) f.row_first[static_cast<std::size_t>(i) + 1] += f.row_first[static_cast<std::size_t>(i)];
+  f.cell_segs.assign(f.cell_first[ncell], 0);
+  f.row_segs.assign(f.row_first[static_cast<std::size_t>(g)], 0);
+  std::vector<std::uint32_t> cfill(f.cell_first.begin(), f.cell_first.end() - 1);
+  std::vector<std::uint32_t> rfill(f.row_first.begin(), f.row_first.end() - 1);
+  for (std::uint32_t si = 0; si < f.segs.size(); ++si) {
+    const auto& s = f.segs[si];
+    int cx0, cx1, cy0, cy1;
+    range(s, cx0, cx1, cy0, cy1);
+    for (int cy = cy0; cy <= cy1; ++cy) f.row_segs[rfill[static_cast<std::size_t>(cy)]++] = si;
+    for_cells(s, [&](int cy, int cx) {
+      const std::size_t c = static_cast<std::size_t>(cy) * g + cx;
+      f.cell_segs[cfill[c]++] = si;
+      f.cells[c] = 2;
+    });
   }
   for (int cy = 0; cy < g; ++cy)
     for (int cx = 0; cx < g; ++cx) {
       std::uint8_t& c = f.cells[static_cast<std::size_t>(cy) * g + cx];
       if (c == 2) continue;
       const cInt px = f.minx + cx * f.cell_w + f.cell_w / 2, py = f.miny + cy * f.cell_h + f.cell_h / 2;
-      c = classify(f, px, py) == 1 ? 1 : 0;
+      c = classify_grid(f, px, py) == 1 ? 1 : 0;
     }
 }
 
 
 }  // namespace
+
+void finish_nfp(Nfp& f) {
+  f.pts.clear();
+  f.ring_end.clear();
+  f.minx = f.miny = std::numeric_limits<cInt>::max();
+  f.maxx = f.maxy = std::numeric_limits<cInt>::min();
+  for (const Path& r : f.paths) {
+    if (r.size() < 3) continue;
+    for (const IntPoint& q : r) {
+      f.pts.push_back(q);
+      f.minx = std::min(f.minx, q.X); f.maxx = std::max(f.maxx, q.X);
+      f.miny = std::min(f.miny, q.Y); f.maxy = std::max(f.maxy, q.Y);
+    }
+    f.ring_end.push_back(static_cast<std::uint32_t>(f.pts.size()));
+  }
+  f.grid = 0;
+  if (f.pts.empty()) f.minx = f.miny = f.maxx = f.maxy = 0;
+  else build_grid(f);
+}
+
+double penetration_reference(const Nfp& f, cInt dx, cInt dy) {
+  if (dx <= f.minx || dx >= f.maxx || dy <= f.miny || dy >= f.maxy) return 0;
+  if (classify(f, dx, dy) != 1) return 0;
+  return std::max(boundary_distance(f, static_cast<double>(dx), static_cast<double>(dy)), 1e-3);
+}
 
 double penetration(const Nfp& f, cInt dx, cInt dy) {
   if (dx <= f.minx || dx >= f.maxx || dy <= f.miny || dy >= f.maxy) return 0;
@@ -688,11 +832,10 @@ double penetration(const Nfp& f, cInt dx, cInt dy) {
     const cInt cx = rx / f.cell_w, cy = ry / f.cell_h;
     const std::uint8_t c = f.cells[static_cast<std::size_t>(cy) * f.grid + static_cast<std::size_t>(cx)];
     if (c == 0) return 0;
-    if (c == 1) return std::max(boundary_distance(f, static_cast<double>(dx), static_cast<double>(dy)), 1e-3);
-    if (classify(f, dx, dy) != 1) return 0;
-  } else if (classify(f, dx, dy) != 1) {
-    return 0;
+    if (c == 2 && classify_grid(f, dx, dy) != 1) return 0;
+    return std::max(distance_grid(f, dx, dy), 1e-3);
   }
+  if (classify(f, dx, dy) != 1) return 0;
   return std::max(boundary_distance(f, static_cast<double>(dx), static_cast<double>(dy)), 1e-3);
 }
 
@@ -807,13 +950,13 @@ std::vector<Placed> bottom_left(const Engine& e, const std::vector<std::uint32_t
 namespace {
 
 struct SeparatorParams {
-  int global_samples = 40;   ///< positions sampled over the whole strip per move
-  int local_samples = 30;    ///< positions sampled around the part per move
-  int refine_evals = 60;     ///< coordinate-descent evaluations per move
-  int max_strikes = 3;       ///< restarts from the best state without improvement
-  int max_no_improve = 40;   ///< sweeps without improvement per strike
-  double weight_low = 1.2;   ///< weight factor of the least overlapping pair
-  double weight_high = 2.0;  ///< weight factor of the most overlapping pair
+  int global_samples = 50;     ///< positions sampled over the whole strip per move
+  int focused_samples = 25;    ///< positions sampled within the part's own box per move
+  int descents = 3;            ///< best distinct samples refined by coordinate descent
+  int max_strikes = 3;         ///< restarts from the best state without real improvement
+  int max_no_improve = 200;    ///< sweeps without real (2 %) improvement per strike
+  double weight_low = 1.2;     ///< weight factor of the least overlapping pair
+  double weight_high = 2.0;    ///< weight factor of the most overlapping pair
   double weight_decay = 0.95;
 };
 
@@ -827,7 +970,17 @@ public:
     ovf_.assign(n_ * nf_, 0);
     wf_.assign(n_ * nf_, 1);
     order_.reserve(n_);
+    // Shape penalty (Gardeyn & Wauters): an overlap costs more between large parts, so
+    // the search moves the small ones into the gaps first. pen = area^(1/4), units^(1/2).
+    pen_.resize(e.shapes.size());
+    for (std::size_t k = 0; k < e.shapes.size(); ++k) {
+      double a = e.shapes[k].area_mm2 * e.scale * e.scale;
+      if (!(a > 0)) a = e.shapes[k].size * e.shapes[k].size;
+      pen_[k] = std::sqrt(std::sqrt(a));
+    }
   }
+
+  void set_params(const SeparatorParams& p) { p_ = p; }
 
   std::vector<Placed> cur;
   cInt length = 0;
@@ -889,20 +1042,27 @@ public:
     }
   }
 
-  /// Guided local search until no overlap (true) or stalled / out of time (false).
+  /// Guided local search until no overlap (true) or stalled / out of time (false). On
+  /// failure `cur` is the least overlapping state found.
   bool separate(const SearchLimits& lim) {
     std::fill(w_.begin(), w_.end(), 1.0);
     std::fill(wf_.begin(), wf_.end(), 1.0);
     recompute_all();
     double total = total_overlap();
+    last_overlap = total;
     if (total == 0) return true;
     double best_total = total;
     best_ = cur;
     int strikes = 0;
     while (strikes < p_.max_strikes) {
-      int no_improve = 0, sweeps = 0;
-      while (no_improve < p_.max_no_improve && sweeps++ < 8 * p_.max_no_improve) {
-        if (out_of_time(lim)) return false;
+      const double strike_start = best_total;
+      int no_improve = 0;
+      while (no_improve < p_.max_no_improve) {
+        if (out_of_time(lim)) {
+          cur = best_;
+          last_overlap = best_total;
+          return false;
+        }
         order_.clear();
         for (std::size_t i = 0; i < n_; ++i)
           if (item_overlap(i) > 0) order_.push_back(i);
@@ -911,22 +1071,31 @@ public:
           if (item_overlap(i) > 0) move(i);
         }
         total = total_overlap();
-        if (total == 0) return true;
-        if (total < best_total * (1 - 1e-6)) {
+        if (total == 0) {
+          last_overlap = 0;
+          return true;
+        }
+        if (total < best_total) {
+          // Only a real improvement (2 %) buys more sweeps.
+          if (total < best_total * 0.98) no_improve = 0;
+          else ++no_improve;
           best_total = total;
           best_ = cur;
-          no_improve = 0;
         } else {
           ++no_improve;
         }
         update_weights();
       }
-      ++strikes;
+      if (best_total < strike_start * 0.98) strikes = 0;
+      else ++strikes;
       cur = best_;
       recompute_all();
     }
+    last_overlap = best_total;
     return false;
   }
+
+  double last_overlap = 0;  ///< unweighted overlap of `cur` after separate()
 
 private:
   const Engine& e_;
@@ -936,6 +1105,7 @@ private:
   SeparatorParams p_;
   std::size_t n_, nf_;
   std::vector<double> ov_, w_, ovf_, wf_;
+  std::vector<double> pen_;  ///< per shape, see the constructor
   std::vector<std::size_t> order_;
   std::vector<Placed> best_;
 
@@ -954,7 +1124,12 @@ private:
     const Nfp& f = e_.nfp(fixed.shape, k);
     const cInt dx = x - fixed.x, dy = y - fixed.y;
     if (dx <= f.minx || dx >= f.maxx || dy <= f.miny || dy >= f.maxy) return 0;
-    return penetration(f, dx, dy);
+    const double v = penetration(f, dx, dy);
+    if (v == 0) return 0;
+    // A floor of 1 % of the larger part's extent: a barely overlapping position is not
+    // almost free, so the search does not settle for it.
+    const double eps = 0.01 * std::max(e_.shapes[fixed.shape].size, e_.shapes[k].size);
+    return std::sqrt(v * v + eps * eps) * pen_[fixed.shape] * pen_[k];
   }
 
   struct Box {
@@ -1126,60 +1301,128 @@ private:
     }
   }
 
+  struct Cand {
+    Placed p;
+    double v;
+  };
+  static constexpr int kMaxTop = 8;
+  Cand top_[kMaxTop];
+  int ntop_ = 0;
+
+  // Keeps the `descents` best distinct candidates (sorted); near-duplicates (same
+  // orientation, closer than `dup`) keep the better one.
+  void report(const Placed& p, double v, double dup) {
+    const int cap = std::clamp(p_.descents, 1, kMaxTop);
+    for (int t = 0; t < ntop_; ++t) {
+      const Placed& q = top_[t].p;
+      if (q.shape == p.shape && std::abs(static_cast<double>(q.x - p.x)) < dup && std::abs(static_cast<double>(q.y - p.y)) < dup) {
+        if (v >= top_[t].v) return;
+        for (int u = t; u + 1 < ntop_; ++u) top_[u] = top_[u + 1];
+        --ntop_;
+        break;
+      }
+    }
+    if (ntop_ == cap && v >= top_[ntop_ - 1].v) return;
+    int at = std::min(ntop_, cap - 1);
+    if (ntop_ < cap) ++ntop_;
+    while (at > 0 && top_[at - 1].v > v) {
+      top_[at] = top_[at - 1];
+      --at;
+    }
+    top_[at] = {p, v};
+  }
+  double upper_bound() const {
+    return ntop_ == std::clamp(p_.descents, 1, kMaxTop) ? top_[ntop_ - 1].v : std::numeric_limits<double>::max();
+  }
+
+  // Coordinate descent (after Gardeyn & Wauters): two candidates either side along one
+  // axis (horizontal, vertical or a diagonal); a better one is taken and its step grows
+  // ×1.1, else the step halves and another axis is drawn; until both steps are below
+  // `limit` (units).
+  void descend(std::size_t i, Cand& c, double step, double limit) {
+    cInt x0, x1, y0, y1;
+    if (!e_.ifr(c.p.shape, length, x0, x1, y0, y1)) return;
+    limit = std::max(limit, 1.0);
+    double sx = step, sy = step;
+    int axis = static_cast<int>(rng_.index(4));
+    for (int guard = 0; guard < 400 && c.v > 0 && (sx >= limit || sy >= limit); ++guard) {
+      const double ax = (axis == 1) ? 0 : (axis == 3 ? -sx : sx);
+      const double ay = (axis == 0) ? 0 : sy;
+      Placed best = c.p;
+      double bv = c.v;
+      for (int sgn : {1, -1}) {
+        const cInt x = std::clamp(c.p.x + static_cast<cInt>(std::llround(sgn * ax)), x0, x1);
+        const cInt y = std::clamp(c.p.y + static_cast<cInt>(std::llround(sgn * ay)), y0, y1);
+        if (x == c.p.x && y == c.p.y) continue;
+        const double v = eval(i, c.p.shape, x, y, bv);
+        if (v < bv) {
+          bv = v;
+          best = {c.p.shape, x, y};
+        }
+      }
+      const bool better = bv < c.v;
+      if (better) c = {best, bv};
+      const double m = better ? 1.1 : 0.5;
+      if (axis == 0) sx *= m;
+      else if (axis == 1) sy *= m;
+      else {
+        sx *= std::sqrt(m);
+        sy *= std::sqrt(m);
+      }
+      if (!better) axis = static_cast<int>(rng_.index(4));
+    }
+  }
+
   void move(std::size_t i) {
     const Placed c = cur[i];
     const std::vector<std::uint32_t>& allowed = e_.item_shapes[items_[i]];
-    Placed best = c;
-    double best_cost = eval(i, c.shape, c.x, c.y, std::numeric_limits<double>::max());
-    if (best_cost == 0) return;
+    const double cur_cost = eval(i, c.shape, c.x, c.y, std::numeric_limits<double>::max());
+    if (cur_cost == 0) return;
+    const Shape& sc = e_.shapes[c.shape];
+    const double min_dim = static_cast<double>(std::min(sc.imaxx - sc.iminx, sc.imaxy - sc.iminy));
+    const double dup = 0.05 * min_dim;
+    ntop_ = 0;
+    report(c, cur_cost, dup);
     cInt x0, x1, y0, y1;
-    for (int s = 0; s < p_.global_samples && best_cost > 0; ++s) {
+    // Around the part: its box centre anywhere within its current box.
+    const double ccx = static_cast<double>(c.x) + 0.5 * static_cast<double>(sc.iminx + sc.imaxx);
+    const double ccy = static_cast<double>(c.y) + 0.5 * static_cast<double>(sc.iminy + sc.imaxy);
+    const double hw = 0.5 * static_cast<double>(sc.imaxx - sc.iminx), hh = 0.5 * static_cast<double>(sc.imaxy - sc.iminy);
+    for (int s = 0; s < p_.focused_samples; ++s) {
+      const std::uint32_t k = (allowed.size() > 1 && rng_.unit() < 0.25) ? allowed[rng_.index(allowed.size())] : c.shape;
+      if (!e_.ifr(k, length, x0, x1, y0, y1)) continue;
+      const Shape& sk = e_.shapes[k];
+      const double cx = ccx + (rng_.unit() * 2 - 1) * hw, cy = ccy + (rng_.unit() * 2 - 1) * hh;
+      const cInt x = std::clamp(static_cast<cInt>(std::llround(cx - 0.5 * static_cast<double>(sk.iminx + sk.imaxx))), x0, x1);
+      const cInt y = std::clamp(static_cast<cInt>(std::llround(cy - 0.5 * static_cast<double>(sk.iminy + sk.imaxy))), y0, y1);
+      const double v = eval(i, k, x, y, upper_bound());
+      report({k, x, y}, v, dup);
+      if (v == 0) break;
+    }
+    for (int s = 0; s < p_.global_samples && top_[0].v > 0; ++s) {
       const std::uint32_t k = allowed[rng_.index(allowed.size())];
       if (!e_.ifr(k, length, x0, x1, y0, y1)) continue;
       const cInt x = rng_.range(x0, x1), y = rng_.range(y0, y1);
-      const double v = eval(i, k, x, y, best_cost);
-      if (v < best_cost) { best_cost = v; best = {k, x, y}; }
+      const double v = eval(i, k, x, y, upper_bound());
+      report({k, x, y}, v, dup);
     }
-    const double size = e_.shapes[c.shape].size;
-    for (int s = 0; s < p_.local_samples && best_cost > 0; ++s) {
-      const std::uint32_t k = (allowed.size() > 1 && rng_.unit() < 0.25) ? allowed[rng_.index(allowed.size())] : c.shape;
-      if (!e_.ifr(k, length, x0, x1, y0, y1)) continue;
-      const double r = size * (s < p_.local_samples / 2 ? 0.5 : 0.1);
-      const Placed& base = (s % 2 == 0) ? c : best;
-      const cInt x = std::clamp(base.x + static_cast<cInt>((rng_.unit() * 2 - 1) * r), x0, x1);
-      const cInt y = std::clamp(base.y + static_cast<cInt>((rng_.unit() * 2 - 1) * r), y0, y1);
-      const double v = eval(i, k, x, y, best_cost);
-      if (v < best_cost) { best_cost = v; best = {k, x, y}; }
-    }
-    // Coordinate descent around the best sample.
-    if (best_cost > 0 && e_.ifr(best.shape, length, x0, x1, y0, y1)) {
-      double step = size * 0.05;
-      int evals = 0;
-      static constexpr int kDir[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
-      while (step >= 1 && evals < p_.refine_evals && best_cost > 0) {
-        bool improved = false;
-        for (const auto& d : kDir) {
-          const cInt st = static_cast<cInt>(step);
-          const cInt x = std::clamp(best.x + d[0] * st, x0, x1);
-          const cInt y = std::clamp(best.y + d[1] * st, y0, y1);
-          if (x == best.x && y == best.y) continue;
-          ++evals;
-          const double v = eval(i, best.shape, x, y, best_cost);
-          if (v < best_cost) {
-            best_cost = v;
-            best.x = x;
-            best.y = y;
-            improved = true;
-            break;
-          }
-        }
-        if (!improved) step *= 0.5;
+    // Refine the best few, then the best of them more finely.
+    Cand best = top_[0];
+    if (best.v > 0) {
+      const int n = ntop_;
+      Cand starts[kMaxTop];
+      for (int t = 0; t < n; ++t) starts[t] = top_[t];
+      for (int t = 0; t < n && best.v > 0; ++t) {
+        Cand d = starts[t];
+        descend(i, d, 0.25 * min_dim, 0.02 * min_dim);
+        if (d.v < best.v) best = d;
       }
+      if (best.v > 0) descend(i, best, 0.01 * min_dim, 0.001 * min_dim);
     }
-    if (!(best == c)) {
-      cur[i] = best;
+    if (best.v < cur_cost && !(best.p == c)) {
+      cur[i] = best.p;
       grid_erase(i);
-      box_[i] = box_of(best.shape, best.x, best.y);
+      box_[i] = box_of(best.p.shape, best.p.x, best.p.y);
       grid_insert(i);
       update_row(i);
     }
@@ -1215,33 +1458,101 @@ SearchOutcome strip_search(const Engine& e, const std::vector<std::uint32_t>& it
   for (const Placed& q : fixed)
     if (e.shapes[q.shape].item != kNoItem) lower = std::max(lower, q.x + e.shapes[q.shape].maxx + e.margin);
 
-  SeparatorParams params;
-  Separator sep(e, items, fixed, seed, params);
-  Rng disrupt(seed ^ 0x5DEECE66DULL);
-  int fails = 0;
-  double ratio = 0.04;
-  const double ratio_min = 0.002;
-  while (true) {
-    if (limits.max_attempts && out.attempts >= limits.max_attempts) break;
-    if (limits.stop && limits.stop->load()) break;
-    if (Clock::now() >= limits.deadline) break;
-    if (out.length <= lower) break;
-    cInt target = out.length - std::max<cInt>(1, static_cast<cInt>(static_cast<double>(out.length) * ratio));
-    target = std::max(target, lower);
-    sep.load(out.best, std::min(out.length, max_length));
-    if (fails >= 2 && disrupt.unit() < 0.5) sep.swap_two();
-    sep.shrink(target);
-    const bool ok = sep.separate(limits);
+  // Two phases (after Gardeyn & Wauters 2025). Exploration, 80 % of the budget: shrink
+  // the strip from the last feasible layout; when the overlap cannot be separated, stay
+  // at that length and go on from one of the least overlapping layouts found there
+  // (drawn with a bias toward the best), disrupted by swapping two large parts. While
+  // shrinks keep succeeding the step grows (×1.5, at most 4 %), after a failure it
+  // restarts small. Compression, the rest: shrink the best layout by a ratio that
+  // decays with time from 0.05 % to 0.001 %, back to the best after each failure.
+  const auto t_start = Clock::now();
+  const bool timed = limits.deadline != Clock::time_point::max();
+  const auto explore_end = timed ? t_start + (limits.deadline - t_start) * 4 / 5 : Clock::time_point::max();
+  const std::size_t explore_attempts = limits.max_attempts ? std::max<std::size_t>(1, limits.max_attempts * 4 / 5) : 0;
+  auto stopped = [&] {
+    if (limits.max_attempts && out.attempts >= limits.max_attempts) return true;
+    if (limits.stop && limits.stop->load()) return true;
+    return Clock::now() >= limits.deadline;
+  };
+  auto count_attempt = [&] {
     ++out.attempts;
     if (limits.attempts_counter) limits.attempts_counter->fetch_add(1, std::memory_order_relaxed);
+  };
+
+  SeparatorParams params;
+  Separator sep(e, items, fixed, seed, params);
+  Rng pick(seed ^ 0x5DEECE66DULL);
+  auto next_target = [&](cInt len, double ratio) {
+    return std::max(lower, len - std::max<cInt>(1, static_cast<cInt>(static_cast<double>(len) * ratio)));
+  };
+
+  // ---- exploration
+  struct Infeasible {
+    std::vector<Placed> layout;
+    double overlap;
+  };
+  std::vector<Infeasible> pool;
+  double step = 0.01;
+  const double step_min = 0.001, step_max = 0.04;
+  if (out.length > lower) {
+    sep.load(out.best, std::min(out.length, max_length));
+    cInt target = next_target(out.length, step);
+    sep.shrink(target);
+    while (!stopped() && Clock::now() < explore_end && (!explore_attempts || out.attempts < explore_attempts)) {
+      const bool ok = sep.separate(limits);
+      count_attempt();
+      if (ok) {
+        out.best = sep.cur;
+        out.length = length_of(out.best);
+        ++out.improvements;
+        pool.clear();
+        if (out.length <= lower) break;
+        step = std::min(step_max, step * 1.5);
+        sep.load(out.best, std::min(out.length, max_length));
+        sep.shrink(next_target(out.length, step));
+        continue;
+      }
+      if (stopped()) break;
+      step = step_min;
+      Infeasible inf{sep.cur, sep.last_overlap};
+      auto at = std::upper_bound(pool.begin(), pool.end(), inf.overlap,
+                                 [](double v, const Infeasible& x) { return v < x.overlap; });
+      pool.insert(at, std::move(inf));
+      if (pool.size() > 64) pool.pop_back();
+      // |N(0, 0.25)| mapped onto the pool, best first.
+      const double u1 = std::max(pick.unit(), 1e-12), u2 = pick.unit();
+      const double z = std::abs(std::sqrt(-2 * std::log(u1)) * std::cos(2 * kPi * u2)) * 0.25;
+      const std::size_t idx = std::min(pool.size() - 1, static_cast<std::size_t>(std::min(z, 0.999) * static_cast<double>(pool.size())));
+      const cInt len = sep.length;
+      sep.load(pool[idx].layout, len);
+      sep.swap_two();
+    }
+  }
+
+  // ---- compression
+  params.max_strikes = 5;
+  params.max_no_improve = 100;
+  sep.set_params(params);
+  const auto comp_start = Clock::now();
+  while (!stopped() && out.length > lower) {
+    double frac = 0;
+    if (timed) {
+      const double total = std::chrono::duration<double>(limits.deadline - comp_start).count();
+      frac = total > 0 ? std::chrono::duration<double>(Clock::now() - comp_start).count() / total : 1;
+    } else if (limits.max_attempts > explore_attempts) {
+      frac = static_cast<double>(out.attempts - std::min(out.attempts, explore_attempts)) /
+             static_cast<double>(limits.max_attempts - explore_attempts);
+    }
+    frac = std::clamp(frac, 0.0, 1.0);
+    const double ratio = 0.0005 * (1 - frac) + 0.00001 * frac;
+    sep.load(out.best, std::min(out.length, max_length));
+    sep.shrink(next_target(out.length, ratio));
+    const bool ok = sep.separate(limits);
+    count_attempt();
     if (ok) {
       out.best = sep.cur;
       out.length = length_of(out.best);
       ++out.improvements;
-      fails = 0;
-    } else {
-      ratio = std::max(ratio_min, ratio * 0.7);
-      ++fails;
     }
   }
   return out;

@@ -86,6 +86,14 @@ struct Nfp {
   int grid = 0;
   cInt cell_w = 1, cell_h = 1;
   std::vector<std::uint8_t> cells;
+  /// The edges (segment a→b) of all rings, for the grid queries below.
+  std::vector<std::pair<IntPoint, IntPoint>> segs;
+  /// Per cell (CSR: cell_first[c]..cell_first[c+1] into cell_segs) the edges that meet
+  /// it, so the distance to the boundary is a search over the nearest cells.
+  std::vector<std::uint32_t> cell_first, cell_segs;
+  /// Per grid row the edges whose y-range meets the row, so the exact inside test (a
+  /// horizontal ray) looks only at the edges that can cross it.
+  std::vector<std::uint32_t> row_first, row_segs;
 };
 
 /// A shape at a position (its origin), units.
@@ -142,6 +150,13 @@ private:
 /// Penetration depth (units) of `moving` at (mx,my) into `fixed` at (fx,fy); 0 when they
 /// do not overlap (touching is not an overlap).
 double penetration(const Nfp& f, cInt dx, cInt dy);
+
+/// The same without the grid (every edge looked at): the reference the grid is tested
+/// against.
+double penetration_reference(const Nfp& f, cInt dx, cInt dy);
+
+/// Fills an Nfp's flattened rings, bounding box and acceleration grid from `paths`.
+void finish_nfp(Nfp& f);
 
 /// Whether shape k at (x,y) overlaps none of `placed`.
 bool feasible_at(const Engine& e, const std::vector<Placed>& placed, std::uint32_t k, cInt x, cInt y);

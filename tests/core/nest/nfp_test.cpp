@@ -116,3 +116,44 @@ TEST(NestNfp, UnionOfPieceSumsIsExactlyWhereShapesOverlap) {
     EXPECT_GT(outside, 20);
   }
 }
+
+TEST(NestNfp, GridPenetrationEqualsTheEdgeByEdgeReference) {
+  // Outlines with many reflex corners, some with a hole, some long and thin: the grid's
+  // inside test and its nearest-edge search must give exactly what looking at every
+  // edge gives, at random points, on vertices and on edge midpoints.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int trial = 0; trial < 30; ++trial) {
+    Nfp f;
+    Path outer = zigzag_star(rng, 12 + trial * 9, 100000, 40000);
+    if (trial % 3 == 2)
+      for (IntPoint& q : outer) q.X *= 7;  // long and thin: cells far from square
+    f.paths.push_back(outer);
+    if (trial % 2 == 1) {
+      Path hole = zigzag_star(rng, 10, 25000, 5000);
+      std::reverse(hole.begin(), hole.end());
+      f.paths.push_back(hole);
+    }
+    finish_nfp(f);
+    ASSERT_GT(f.grid, 0) << "trial " << trial;
+    std::vector<IntPoint> probes;
+    for (int i = 0; i < 3000; ++i)
+      probes.push_back({f.minx + static_cast<cInt>(u(rng) * static_cast<double>(f.maxx - f.minx)),
+                        f.miny + static_cast<cInt>(u(rng) * static_cast<double>(f.maxy - f.miny))});
+    for (const Path& r : f.paths)
+      for (std::size_t i = 0; i < r.size(); ++i) {
+        const IntPoint a = r[i], b = r[(i + 1) % r.size()];
+        probes.push_back(a);
+        probes.push_back({(a.X + b.X) / 2, (a.Y + b.Y) / 2});
+        probes.push_back({a.X + 1, a.Y});
+        probes.push_back({a.X, a.Y - 1});
+      }
+    int inside = 0;
+    for (const IntPoint& p : probes) {
+      const double want = penetration_reference(f, p.X, p.Y);
+      ASSERT_DOUBLE_EQ(penetration(f, p.X, p.Y), want) << "trial " << trial << " at " << p.X << "," << p.Y;
+      inside += want > 0;
+    }
+    EXPECT_GT(inside, 100) << "the probes reach the inside, trial " << trial;
+  }
+}
