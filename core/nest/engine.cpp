@@ -1015,31 +1015,71 @@ public:
     length = target;
   }
 
-  /// Swaps two parts of different items (centres exchanged): a disruption that lets
-  /// the search leave a local optimum. Prefers large parts.
+  /// Swaps two large parts of different size (box centres exchanged): a disruption that
+  /// lets the search leave a local optimum. "Large": the biggest parts that together
+  /// make 75 % of the total area. Parts whose centre lay on a swapped part travel with it
+  /// (a big part swapped with a small one would otherwise land on all of them).
   void swap_two() {
     if (n_ < 2) return;
-    for (int tries = 0; tries < 20; ++tries) {
-      const std::size_t i = pick_large(), j = pick_large();
-      if (i == j || items_[i] == items_[j]) continue;
-      Placed& a = cur[i];
-      Placed& b = cur[j];
-      const Shape& sa = e_.shapes[a.shape];
-      const Shape& sb = e_.shapes[b.shape];
-      const cInt cax = a.x + (sa.minx + sa.maxx) / 2, cay = a.y + (sa.miny + sa.maxy) / 2;
-      const cInt cbx = b.x + (sb.minx + sb.maxx) / 2, cby = b.y + (sb.miny + sb.maxy) / 2;
-      a.x = cbx - (sa.minx + sa.maxx) / 2;
-      a.y = cby - (sa.miny + sa.maxy) / 2;
-      b.x = cax - (sb.minx + sb.maxx) / 2;
-      b.y = cay - (sb.miny + sb.maxy) / 2;
-      for (Placed* q : {&a, &b}) {
-        cInt x0, x1, y0, y1;
-        if (!e_.ifr(q->shape, length, x0, x1, y0, y1)) continue;
-        q->x = std::clamp(q->x, x0, x1);
-        q->y = std::clamp(q->y, y0, y1);
-      }
-      return;
+    if (large_cutoff_ < 0) {
+      std::vector<double> a(n_);
+      double total = 0;
+      for (std::size_t i = 0; i < n_; ++i) total += a[i] = e_.shapes[cur[i].shape].area_mm2;
+      std::sort(a.begin(), a.end(), std::greater<>());
+      double acc = 0;
+      large_cutoff_ = a.back();
+      for (double v : a)
+        if ((acc += v) > 0.75 * total) {
+          large_cutoff_ = v;
+          break;
+        }
     }
+    large_.clear();
+    for (std::size_t i = 0; i < n_; ++i)
+      if (e_.shapes[cur[i].shape].area_mm2 >= large_cutoff_) large_.push_back(i);
+    if (large_.empty()) return;
+    const std::size_t i = large_[rng_.index(large_.size())];
+    const double ai = e_.shapes[cur[i].shape].area_mm2;
+    other_.clear();
+    for (std::size_t j : large_)
+      if (std::abs(e_.shapes[cur[j].shape].area_mm2 - ai) > 0.01 * ai) other_.push_back(j);
+    std::size_t j = i;
+    if (!other_.empty()) j = other_[rng_.index(other_.size())];
+    else
+      while (j == i) j = rng_.index(n_);
+    auto centre = [&](const Placed& q) {
+      const Shape& sh = e_.shapes[q.shape];
+      return IntPoint{q.x + (sh.minx + sh.maxx) / 2, q.y + (sh.miny + sh.maxy) / 2};
+    };
+    // Parts carried along: centre inside the outline of i (or j), before the swap.
+    auto riders = [&](std::size_t host, std::vector<std::size_t>& out) {
+      out.clear();
+      const Placed& h = cur[host];
+      const Shape& sh = e_.shapes[h.shape];
+      for (std::size_t k = 0; k < n_; ++k) {
+        if (k == i || k == j) continue;
+        const IntPoint c = centre(cur[k]);
+        if (c.X <= h.x + sh.minx || c.X >= h.x + sh.maxx || c.Y <= h.y + sh.miny || c.Y >= h.y + sh.maxy) continue;
+        if (ClipperLib::PointInPolygon(IntPoint{c.X - h.x, c.Y - h.y}, sh.outline) == 1) out.push_back(k);
+      }
+    };
+    riders(i, ride_i_);
+    riders(j, ride_j_);
+    const IntPoint ci = centre(cur[i]), cj = centre(cur[j]);
+    const cInt dix = cj.X - ci.X, diy = cj.Y - ci.Y;  // i moves by (dix, diy), j by the opposite
+    auto shift = [&](std::size_t k, cInt dx, cInt dy) {
+      Placed& q = cur[k];
+      q.x += dx;
+      q.y += dy;
+      cInt x0, x1, y0, y1;
+      if (!e_.ifr(q.shape, length, x0, x1, y0, y1)) return;
+      q.x = std::clamp(q.x, x0, x1);
+      q.y = std::clamp(q.y, y0, y1);
+    };
+    shift(i, dix, diy);
+    shift(j, -dix, -diy);
+    for (std::size_t k : ride_i_) shift(k, dix, diy);
+    for (std::size_t k : ride_j_) shift(k, -dix, -diy);
   }
 
   /// Guided local search until no overlap (true) or stalled / out of time (false). On
@@ -1106,14 +1146,12 @@ private:
   std::size_t n_, nf_;
   std::vector<double> ov_, w_, ovf_, wf_;
   std::vector<double> pen_;  ///< per shape, see the constructor
+  double large_cutoff_ = -1;  ///< swap_two(): area (mm²) from which a part is large
+  std::vector<std::size_t> large_, other_, ride_i_, ride_j_;
   std::vector<std::size_t> order_;
   std::vector<Placed> best_;
 
-  std::size_t pick_large() {
-    // Of two random parts, the larger (area).
-    const std::size_t a = rng_.index(n_), b = rng_.index(n_);
-    return e_.shapes[cur[a].shape].area_mm2 >= e_.shapes[cur[b].shape].area_mm2 ? a : b;
-  }
+
 
   bool out_of_time(const SearchLimits& lim) {
     if (lim.stop && lim.stop->load(std::memory_order_relaxed)) return true;
