@@ -164,6 +164,14 @@ Path to_path(const Polygon& p, double scale) {
   return out;
 }
 
+// Clipper's round joins are chords inside the arc. It steps a fixed angle (sagitta =
+// the arc tolerance) and ends with one chord for what is left of the corner, which can be
+// up to 1.5 steps (the step count is rounded): a sagitta of up to 2.25 tolerances. Growing
+// by 2.5 tolerances (+1 unit for the rounded vertices) keeps every chord outside the true
+// offset; with 1 tolerance a patch pair on the bunny came out 0.0007 mm closer than the
+// spacing and failed the exact check.
+constexpr double kArcSlack = 2.5;
+
 Path offset_path(const Path& p, double delta, double arc_tol) {
   if (delta == 0 || p.size() < 3) return p;
   ClipperLib::ClipperOffset co(2.0, arc_tol);
@@ -171,7 +179,7 @@ Path offset_path(const Path& p, double delta, double arc_tol) {
   Paths out;
   // Round joins put their vertices on the arc, chords inside it: grow by the arc
   // tolerance too so that the offset always contains the true one.
-  co.Execute(out, delta > 0 ? delta + arc_tol : delta);
+  co.Execute(out, delta > 0 ? delta + kArcSlack * arc_tol + 1 : delta);
   Path best;
   double best_area = 0;
   for (Path& q : out) {
@@ -551,7 +559,7 @@ const Nfp& Engine::nfp(std::uint32_t fixed, std::uint32_t moving) const {
     ClipperLib::ClipperOffset co(2.0, arc_tol);
     co.AddPaths(out->paths, ClipperLib::jtRound, ClipperLib::etClosedPolygon);
     Paths grown;
-    co.Execute(grown, grow + arc_tol);  // chords inside the arcs: grow by the tolerance too
+    co.Execute(grown, grow + kArcSlack * arc_tol + 1);  // chords inside the arcs (kArcSlack)
     out->paths = std::move(grown);
   }
   finish_nfp(*out);

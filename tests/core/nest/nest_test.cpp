@@ -328,3 +328,32 @@ TEST(Nest, LongPartIsTurnedWhenTheStripShrinksBelowIt) {
   for (const std::string& d : r.diagnostics) EXPECT_EQ(d.find("failed the exact check"), std::string::npos) << d;
   EXPECT_LT(r.strip_length_mm, 40.0);  // only possible with the long part across the strip
 }
+
+TEST(NestSpacing, RoundJoinChordsNeverBringPartsCloserThanTheSpacing) {
+  // The nine felt patches of the bunny at 10 mm (5 mm allowance) on a 500 mm roll with
+  // 2 mm spacing: the bottom-left fill once placed two of them 0.0007 mm closer than the
+  // spacing (the last chord of a round join in the offset no-fit polygon cut inside the
+  // arc), the exact check refused the layout and the nester fell back to a row.
+  const std::vector<Polygon> patches = {
+      {{16.8522, -5.7467}, {20.0433, 3.0311}, {16.2986, 11.4723}, {4.7375, 15.7966}, {-3.8851, 13.2008}, {-5.8457, 6.4945}, {-5.0896, 2.3444}, {-1.4623, -4.9559}, {9.7672, -6.1548}},
+      {{9.4102, -4.6340}, {12.9578, -4.7881}, {11.2448, 1.8612}, {14.5422, 8.7795}, {4.9599, 9.6978}, {1.4622, 11.6332}, {-7.3451, 6.5013}, {-4.2156, -2.6080}, {0.9736, -5.8403}, {9.3782, -6.1914}},
+      {{7.6078, -4.5670}, {14.0599, 4.6665}, {18.0133, 5.8702}, {17.9498, 11.8845}, {14.9069, 22.0384}, {13.1022, 20.5117}, {12.3433, 22.2107}, {9.2913, 18.8644}, {8.1508, 19.3942}, {3.1551, 15.5642}, {-6.3799, 5.7275}, {-4.0044, -1.1157}, {-2.4578, -1.2228}, {-2.1715, -3.8365}, {2.8741, -5.9292}},
+      {{5.6935, -5.5425}, {13.5773, -1.1084}, {11.1708, 2.4672}, {12.2094, 3.5277}, {9.3843, 9.1751}, {5.1935, 13.6837}, {2.6903, 12.3709}, {-0.2588, 15.1932}, {-3.3349, 11.4872}, {-6.5151, 5.4096}, {-2.3518, -1.7232}, {-2.9637, -5.5971}},
+      {{13.6543, -4.1956}, {16.1351, 6.0815}, {14.1905, 10.3449}, {11.2231, 11.9520}, {10.4846, 11.3976}, {7.9503, 16.8987}, {3.5680, 14.6468}, {1.4569, 15.7485}, {-5.1192, 8.5999}, {-6.4257, 2.4177}, {-4.0439, -2.8831}, {6.7844, -6.3787}},
+      {{4.5725, -5.2723}, {5.2598, -4.0812}, {7.7960, -6.2750}, {14.1908, -3.9858}, {16.5854, 1.7238}, {17.5615, 6.9898}, {15.1602, 10.8433}, {12.7960, 12.3513}, {4.3618, 13.6380}, {-0.6765, 10.6630}, {-6.0180, 4.6513}, {-4.6770, -1.1550}, {1.6402, -6.7012}},
+      {{9.9165, -0.2685}, {10.3420, 3.3118}, {7.9393, 8.6410}, {-5.3915, 10.4332}, {-6.0348, 2.6892}, {-4.0409, -4.0909}, {8.4826, -6.3866}},
+      {{8.2271, -5.2345}, {15.3670, 1.0914}, {9.2608, 6.7998}, {9.7934, 9.1521}, {8.2770, 9.2790}, {7.6031, 12.8833}, {5.2777, 11.1400}, {2.6681, 15.1517}, {0.2956, 10.6373}, {-1.6640, 10.3177}, {-4.0225, 8.6406}, {-6.3528, 1.1478}, {4.4567, -5.7192}},
+      {{0.0000, 0.0000}, {50.0000, 0.0000}, {50.0000, 50.0000}, {0.0000, 50.0000}},
+  };
+  Problem p;
+  p.container.width_mm = 500;
+  p.spacing_mm = 2;
+  p.margin_mm = 5;
+  for (std::size_t i = 0; i < patches.size(); ++i)
+    p.items.push_back({"patch " + std::to_string(i), patches[i], 1, Rotations::step(90), false});
+  for (const NestResult& r : {bottom_left_fill(p), nest(p, quick(1, 10))}) {
+    ASSERT_TRUE(r.valid);
+    for (const std::string& d : r.diagnostics) EXPECT_EQ(d.find("failed the exact check"), std::string::npos) << d;
+    EXPECT_LT(r.strip_length_mm, 120) << "a nested layout, not the fallback row (about 255 mm)";
+  }
+}
