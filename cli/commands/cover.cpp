@@ -2,6 +2,7 @@
 // material — charts, flattened patches on the roll (SVG, PDF, DXF), the print offset
 // inward by the material thickness (3MF, STL), the guides (guide.glb, assembly.pdf),
 // project.json and report.json.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -97,6 +98,32 @@ nlohmann::json report_json(const CoverResult& r, const LoadResult& loaded, const
                  {"valid", r.nesting ? r.nesting->valid : true},
                  {"method", r.nesting ? "nest" : "shelf"},
                  {"allowance_mm", a.allowance_mm}};
+  if (r.nesting) {
+    // Grain: the rotations the patches were laid at, and whether each is one the material
+    // allows (checked here against the material, not taken from the nester).
+    std::vector<double> used;
+    bool honoured = true;
+    for (const nest::Placement& p : r.nesting->layout.placements) {
+      if (p.item >= r.outlines.size()) continue;  // the calibration square
+      double rot = std::fmod(p.rotation_deg, 360.0);
+      if (rot < 0) rot += 360;
+      if (std::abs(rot - 360) < 1e-9) rot = 0;
+      if (std::none_of(used.begin(), used.end(), [&](double u) { return std::abs(u - rot) < 1e-9; })) used.push_back(rot);
+      if (!r.material.any_rotation() &&
+          std::none_of(r.material.grain_rotations_deg.begin(), r.material.grain_rotations_deg.end(), [&](double g) {
+            double d = std::fmod(std::abs(g - rot), 360.0);
+            return std::min(d, 360 - d) < 1e-6;
+          }))
+        honoured = false;
+      if (p.mirrored && !r.material.mirror_allowed()) honoured = false;
+    }
+    std::sort(used.begin(), used.end());
+    j["layout"]["grain"] = to_string(r.material.grain);
+    j["layout"]["allowed_rotations_deg"] =
+        r.material.any_rotation() ? json("any") : json(r.material.grain_rotations_deg);
+    j["layout"]["rotations_deg"] = used;
+    j["layout"]["grain_honoured"] = honoured;
+  }
   if (r.print) {
     const OffsetResult& p = *r.print;
     const EtchResult* g = r.grooves ? &*r.grooves : nullptr;

@@ -75,6 +75,32 @@ TEST(CoverCommand, BunnyFeltWritesEveryFileAndAConsistentReport) {
   EXPECT_EQ(read_json(out / "again" / "report.json")["segmentation"]["charts"], j["segmentation"]["charts"]);
 }
 
+TEST(CoverCommand, GrainMaterialsLayPatchesOnlyAtTheirAllowedRotations) {
+  // Fur has a nap (0° only), leather a lengthwise grain (0° or 180°): the report lists
+  // the rotations the nested patches were laid at, each one the material allows.
+  for (const std::string material : {"fur", "leather"}) {
+    const auto out = test::temp_dir() / ("grain_" + material);
+    const auto r = test::run_bin("coverit", "cover " + q(test::mesh_path("bunny.obj")) + " --size-mm 100 --material " +
+                                                material + " --allowance-mm 5 --nest-seconds 2 --no-print --no-guide --out " +
+                                                q(out));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto lay = read_json(out / "report.json")["layout"];
+    EXPECT_EQ(lay["method"], "nest") << material;
+    EXPECT_EQ(lay["valid"], true) << material;
+    EXPECT_EQ(lay["overlaps"], 0) << material;
+    EXPECT_EQ(lay["grain_honoured"], true) << material;
+    const auto allowed = lay["allowed_rotations_deg"];
+    ASSERT_TRUE(allowed.is_array()) << material;
+    ASSERT_FALSE(lay["rotations_deg"].empty()) << material;
+    for (const auto& rot : lay["rotations_deg"]) {
+      bool ok = false;
+      for (const auto& a : allowed) ok = ok || std::abs(a.get<double>() - rot.get<double>()) < 1e-6;
+      EXPECT_TRUE(ok) << material << ": rotation " << rot << " not in " << allowed;
+    }
+    EXPECT_GT(lay["sheets"][0]["utilization"].get<double>(), 0.2) << material;
+  }
+}
+
 TEST(CoverCommand, OpenMeshGetsPatchesButNoPrint) {
   const auto dir = test::temp_dir();
   Mesh m = test::unit_cube();
