@@ -132,6 +132,8 @@ void groove_row(const std::string& name, const Mesh& m) {
   };
   row("etch", r, transfer_ms);
   row("naive", n, transfer_ms);
+  std::printf("%-9s outside 10 %%: width low %zu, high %zu; depth low %zu, high %zu (of %zu measured)\n", name.c_str(),
+              r.measured.width_low, r.measured.width_high, r.measured.depth_low, r.measured.depth_high, r.measured.measured);
   std::printf("%-9s times: segment %.0f ms, offset %.0f ms, seam transfer %.0f ms, etch %.0f ms (", name.c_str(), seg_ms,
               off.time_ms, transfer_ms, r.time_ms);
   for (std::size_t i = 0; i < r.stage_ms.size(); ++i)

@@ -67,6 +67,24 @@ public:
     }
   }
   bool empty() const { return segs_.empty(); }
+  /// Nearest point on the seams within the radius; false when there is none.
+  bool closest(const Vec3& p, Vec3& out) const {
+    const auto it = cells_.find(key(coord(p.x), coord(p.y), coord(p.z)));
+    if (it == cells_.end()) return false;
+    double best = kInf;
+    for (std::uint32_t s : it->second) {
+      const Vec3 ab = segs_[s].b - segs_[s].a;
+      const double l2 = squared_norm(ab);
+      const double t = l2 > 0 ? std::clamp(dot(p - segs_[s].a, ab) / l2, 0.0, 1.0) : 0.0;
+      const Vec3 q = segs_[s].a + ab * t;
+      const double d = squared_norm(p - q);
+      if (d < best) {
+        best = d;
+        out = q;
+      }
+    }
+    return best < kInf;
+  }
   /// Nearest seam distance, ignoring polyline `skip` (−1: none).
   double distance(const Vec3& p, std::int64_t skip = -1) const {
     const auto it = cells_.find(key(coord(p.x), coord(p.y), coord(p.z)));
@@ -349,6 +367,10 @@ GrooveMeasure measure_grooves(const Mesh& etched, const Mesh& print, const std::
       widths.push_back(width);
       depths.push_back(d);
       if (std::abs(width - w) <= 0.1 * w && std::abs(d - depth) <= 0.1 * depth) ++good;
+      g.width_low += width < 0.9 * w;
+      g.width_high += width > 1.1 * w;
+      g.depth_low += d < 0.9 * depth;
+      g.depth_high += d > 1.1 * depth;
     }
   }
   g.measured = widths.size();
@@ -473,9 +495,8 @@ EtchResult etch_grooves(const Mesh& print, const std::vector<Polyline3>& seams, 
     }
     for (std::size_t f = 0; f < print.faces.size(); ++f)
       if (idx.distance(centre[f]) <= r_top + rho) grid[key(centre[f])].push_back(static_cast<std::uint32_t>(f));
-    for (std::size_t v = 0; v < m.vertices.size(); ++v) {
-      if (dist[v] >= r_top) continue;  // not pushed
-      const Vec3 x = base[v];
+    // The ball average at x, faces turned away from `ref` ignored; false if none.
+    auto smooth_normal = [&](const Vec3& x, const Vec3& ref, Vec3& out) {
       Vec3 sum{};
       for (int dx = -1; dx <= 1; ++dx)
         for (int dy = -1; dy <= 1; ++dy)
@@ -484,11 +505,31 @@ EtchResult etch_grooves(const Mesh& print, const std::vector<Polyline3>& seams, 
             if (it == grid.end()) continue;
             for (std::uint32_t f : it->second) {
               const double d2 = squared_norm(centre[f] - x) / (rho * rho);
-              if (d2 >= 1 || dot(area[f], normal[v]) <= 0) continue;
+              if (d2 >= 1 || dot(area[f], ref) <= 0) continue;
               sum += area[f] * ((1 - d2) * (1 - d2));
             }
           }
-      if (squared_norm(sum) > 0) normal[v] = normalized(sum);
+      if (squared_norm(sum) <= 0) return false;
+      out = normalized(sum);
+      return true;
+    };
+    std::vector<Vec3> own(m.vertices.size());
+    for (std::size_t v = 0; v < m.vertices.size(); ++v) {
+      if (dist[v] >= r_top) continue;  // not pushed
+      Vec3 n;
+      if (smooth_normal(base[v], normal[v], n)) normal[v] = n;
+    }
+    if (o.push_along_seam_normal) {
+      // Halfway to the same field at the nearest seam point: the walls of a cross-section
+      // converge half as much as along the vertices' own normals (about 3 % narrower at
+      // 10 mm radius), and the floor folds less often than with the seam's normal alone
+      // (measured: bench/print.cpp, docs/print.md).
+      own = normal;
+      for (std::size_t v = 0; v < m.vertices.size(); ++v) {
+        if (dist[v] >= r_top) continue;
+        Vec3 q, n;
+        if (idx.closest(base[v], q) && smooth_normal(q, own[v], n) && dot(n, own[v]) > 0.5) normal[v] = normalized(n + own[v]);
+      }
     }
   }
   stage("normals");

@@ -46,6 +46,9 @@ struct GrooveMeasure {
   double depth_median_mm = 0, depth_p05_mm = 0, depth_p95_mm = 0;
   /// Share of the measured sections with width and depth both within 10 % of the request.
   double within_10pct = 0;
+  /// Measured sections outside 10 %, by cause (a section can count in a width and a
+  /// depth cause): too narrow, too wide, too shallow, too deep.
+  std::size_t width_low = 0, width_high = 0, depth_low = 0, depth_high = 0;
 };
 
 struct EtchOptions {
@@ -67,6 +70,11 @@ struct EtchOptions {
   /// radius, mm (a smooth field, so the floor does not fold); 0 = automatic: 1.5 × the
   /// print's median edge length, at least 2·max_edge.
   double normal_radius_mm = 0;
+  /// Push every groove vertex along the mean of that smoothed normal at the vertex and at
+  /// its nearest seam point (true), so the walls of a cross-section converge half as much
+  /// on curved surfaces; false: along the normal at the vertex itself (on convex surfaces
+  /// the walls then converge: about 3 % narrower at 10 mm radius).
+  bool push_along_seam_normal = true;
   /// Check the result for self-intersections (CGAL, exact predicates).
   bool check_self_intersections = true;
   /// The naive method, for comparison only (bench/print.cpp): push the print's own

@@ -218,3 +218,37 @@ TEST(Grooves, BadOptionsNameTheField) {
   open.faces.pop_back();
   EXPECT_THROW(etch_grooves(open, seams), UserError);
 }
+
+TEST(Grooves, OnAStronglyCurvedPrintTheWallsConvergeLessWhenPushedTowardTheSeamNormal) {
+  // A print of radius 8.5 mm: pushed 0.3 mm (half depth) along their own normals, the
+  // walls at ±0.4 mm converge by about 3.5 %, so the groove measures narrow. Blending in
+  // the normal at the nearest seam point halves that.
+  const Mesh s = icosphere(10, 4);
+  std::vector<std::uint32_t> c(s.faces.size());
+  for (std::size_t f = 0; f < s.faces.size(); ++f) {
+    const Triangle& t = s.faces[f];
+    c[f] = (s.vertices[t[0]].z + s.vertices[t[1]].z + s.vertices[t[2]].z) > 0 ? 1 : 0;
+  }
+  OffsetOptions oo;
+  oo.thickness_mm = 1.5;
+  oo.deviation_samples = 0;
+  const OffsetResult print = inward_offset(s, oo);
+  ASSERT_TRUE(print.ok());
+  SeamTransferOptions so;
+  so.offset_mm = 1.5;
+  so.smoothing_passes = 6;
+  const SeamTransferResult moved = transfer_seams(s, chart_seams(s, c), print.mesh, so);
+  ASSERT_EQ(moved.seams.size(), 1u);
+  EtchOptions own;
+  own.push_along_seam_normal = false;
+  const EtchResult a = etch_grooves(print.mesh, moved.seams, own);
+  const EtchResult b = etch_grooves(print.mesh, moved.seams);
+  expect_valid(a);
+  expect_valid(b);
+  ASSERT_GT(a.measured.measured, 10u);
+  ASSERT_GT(b.measured.measured, 10u);
+  EXPECT_LT(a.measured.width_median_mm, 0.79) << "own normals: the walls converge";
+  EXPECT_LT(std::abs(b.measured.width_median_mm - 0.8), 0.6 * std::abs(a.measured.width_median_mm - 0.8))
+      << "own " << a.measured.width_median_mm << " mm, blended " << b.measured.width_median_mm << " mm";
+  EXPECT_NEAR(b.measured.depth_median_mm, 0.6, 0.03);
+}
