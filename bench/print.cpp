@@ -13,7 +13,8 @@
 //    felt charts' boundaries (bunny 100 mm; cow, elephant 150 mm; lion: open, refused):
 //    faces, checks, the widths and depths measured by cross-sections, shallower
 //    vertices, times. The baseline is the naive push of the print's own vertices within
-//    width/2 (no refinement, no cuts, no repair), measured the same way.
+//    width/2 (no refinement, no cuts, no repair), measured the same way; "own-n" is the
+//    etch pushing along each vertex's own smoothed normal (push_along_seam_normal off).
 //
 // Usage: bench_print [DATA_DIR] (default: data/).
 #include <chrono>
@@ -118,6 +119,9 @@ void groove_row(const std::string& name, const Mesh& m) {
   const double transfer_ms = ms_since(t0);
   EtchOptions eo;
   const EtchResult r = etch_grooves(off.mesh, seams.seams, eo);
+  eo.push_along_seam_normal = false;
+  const EtchResult own = etch_grooves(off.mesh, seams.seams, eo);
+  eo.push_along_seam_normal = true;
   eo.naive = true;
   const EtchResult n = etch_grooves(off.mesh, seams.seams, eo);
   auto row = [&](const char* method, const EtchResult& e, double extra_ms) {
@@ -131,6 +135,7 @@ void groove_row(const std::string& name, const Mesh& m) {
                 e.time_ms + extra_ms);
   };
   row("etch", r, transfer_ms);
+  row("own-n", own, transfer_ms);
   row("naive", n, transfer_ms);
   std::printf("%-9s outside 10 %%: width low %zu, high %zu; depth low %zu, high %zu (of %zu measured)\n", name.c_str(),
               r.measured.width_low, r.measured.width_high, r.measured.depth_low, r.measured.depth_high, r.measured.measured);

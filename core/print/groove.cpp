@@ -361,9 +361,18 @@ GrooveMeasure measure_grooves(const Mesh& etched, const Mesh& print, const std::
       const double d = *down - above;
       // Width: both walls at half that depth.
       const Vec3 c = hit.point - n * (0.5 * d);
-      const auto wa = rays.first_hit(c, side, 3 * w), wb = rays.first_hit(c, side * -1.0, 3 * w);
-      if (!wa || !wb) continue;
-      const double width = *wa + *wb;
+      // The width of a channel is its narrowest chord through the point: the seam's mean
+      // direction over ±1.5 widths is not the groove's local one near a zigzag corner,
+      // and a chord at θ to the perpendicular reads w / cos θ. So chords within ±30° of
+      // the perpendicular (5° apart) are cast and the shortest is taken.
+      double width = kInf;
+      for (int k = -6; k <= 6; ++k) {
+        const double th = k * (5.0 * std::numbers::pi / 180);
+        const Vec3 dir = side * std::cos(th) + tangent * std::sin(th);
+        const auto wa = rays.first_hit(c, dir, 3 * w), wb = rays.first_hit(c, dir * -1.0, 3 * w);
+        if (wa && wb) width = std::min(width, *wa + *wb);
+      }
+      if (!(width < kInf)) continue;
       widths.push_back(width);
       depths.push_back(d);
       if (std::abs(width - w) <= 0.1 * w && std::abs(d - depth) <= 0.1 * depth) ++good;
