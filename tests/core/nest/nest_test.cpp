@@ -323,7 +323,7 @@ TEST(Nest, LongPartIsTurnedWhenTheStripShrinksBelowIt) {
   p.items.push_back({"sq", rect(6, 6), 8, Rotations::list({0, 90}), false});
   // Start from a row (the long part lying along the strip) so the search has to shrink
   // below 40 mm to improve.
-  const NestResult r = nest(p, quick(5, 60));
+  const NestResult r = nest(p, quick(5, 20));
   expect_sound(p, r);
   for (const std::string& d : r.diagnostics) EXPECT_EQ(d.find("failed the exact check"), std::string::npos) << d;
   EXPECT_LT(r.strip_length_mm, 40.0);  // only possible with the long part across the strip
