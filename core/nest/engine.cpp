@@ -597,52 +597,6 @@ void Engine::prefetch(const std::vector<std::pair<std::uint32_t, std::uint32_t>>
 
 namespace {
 
-// -1: on the boundary, 0: outside, 1: inside (exact).
-int classify(const Nfp& f, cInt dx, cInt dy) {
-  const IntPoint* pts = f.pts.data();
-  bool inside = false;
-  std::uint32_t start = 0;
-  for (std::uint32_t end : f.ring_end) {
-    for (std::uint32_t i = start; i < end; ++i) {
-      const IntPoint a = pts[i];
-      const IntPoint b = pts[i + 1 == end ? start : i + 1];
-      const bool ua = a.Y > dy, ub = b.Y > dy;
-      if (ua != ub) {
-        const cInt cr = (b.X - a.X) * (dy - a.Y) - (dx - a.X) * (b.Y - a.Y);
-        if (cr == 0) return -1;  // on the edge: touching
-        if ((cr > 0) == (b.Y > a.Y)) inside = !inside;
-      } else if (a.Y == dy && b.Y == dy) {
-        if ((a.X <= dx && dx <= b.X) || (b.X <= dx && dx <= a.X)) return -1;
-      } else if (a.Y == dy && a.X == dx) {
-        return -1;
-      }
-    }
-    start = end;
-  }
-  return inside ? 1 : 0;
-}
-
-double boundary_distance(const Nfp& f, double px, double py) {
-  const IntPoint* pts = f.pts.data();
-  std::uint32_t start = 0;
-  double best = std::numeric_limits<double>::max();
-  for (std::uint32_t end : f.ring_end) {
-    for (std::uint32_t i = start; i < end; ++i) {
-      const IntPoint a = pts[i];
-      const IntPoint b = pts[i + 1 == end ? start : i + 1];
-      const double ux = static_cast<double>(b.X - a.X), uy = static_cast<double>(b.Y - a.Y);
-      const double wx = px - static_cast<double>(a.X), wy = py - static_cast<double>(a.Y);
-      const double uu = ux * ux + uy * uy;
-      double t = uu > 0 ? (wx * ux + wy * uy) / uu : 0;
-      t = std::clamp(t, 0.0, 1.0);
-      const double ex = wx - t * ux, ey = wy - t * uy;
-      best = std::min(best, ex * ex + ey * ey);
-    }
-    start = end;
-  }
-  return std::sqrt(best);
-}
-
 // One edge's contribution to the horizontal-ray inside test at (dx, dy): 1 flips the
 // parity, 0 does nothing, -1 means (dx, dy) lies on the edge.
 inline int ray_step(const IntPoint& a, const IntPoint& b, cInt dx, cInt dy) {
@@ -665,6 +619,33 @@ inline double seg_dist2(const IntPoint& a, const IntPoint& b, double px, double 
   t = std::clamp(t, 0.0, 1.0);
   const double ex = wx - t * ux, ey = wy - t * uy;
   return ex * ex + ey * ey;
+}
+
+// -1: on the boundary, 0: outside, 1: inside (exact).
+int classify(const Nfp& f, cInt dx, cInt dy) {
+  const IntPoint* pts = f.pts.data();
+  bool inside = false;
+  std::uint32_t start = 0;
+  for (std::uint32_t end : f.ring_end) {
+    for (std::uint32_t i = start; i < end; ++i) {
+      const int r = ray_step(pts[i], pts[i + 1 == end ? start : i + 1], dx, dy);
+      if (r < 0) return -1;
+      if (r) inside = !inside;
+    }
+    start = end;
+  }
+  return inside ? 1 : 0;
+}
+
+double boundary_distance(const Nfp& f, double px, double py) {
+  const IntPoint* pts = f.pts.data();
+  std::uint32_t start = 0;
+  double best = std::numeric_limits<double>::max();
+  for (std::uint32_t end : f.ring_end) {
+    for (std::uint32_t i = start; i < end; ++i) best = std::min(best, seg_dist2(pts[i], pts[i + 1 == end ? start : i + 1], px, py));
+    start = end;
+  }
+  return std::sqrt(best);
 }
 
 // classify() on the grid: only the edges of the point's row can meet its ray.
@@ -1512,7 +1493,9 @@ SearchOutcome strip_search(const Engine& e, const std::vector<std::uint32_t>& it
   // restarts small. Compression, the rest: shrink the best layout by a ratio that
   // decays with time from 0.05 % to 0.001 %, back to the best after each failure.
   const auto t_start = Clock::now();
-  const bool timed = limits.deadline != Clock::time_point::max();
+  // With an attempt budget the phases split the attempts (so the result depends only on
+  // the seed), otherwise the time.
+  const bool timed = !limits.max_attempts && limits.deadline != Clock::time_point::max();
   const auto explore_end = timed ? t_start + (limits.deadline - t_start) * 4 / 5 : Clock::time_point::max();
   const std::size_t explore_attempts = limits.max_attempts ? std::max<std::size_t>(1, limits.max_attempts * 4 / 5) : 0;
   auto stopped = [&] {
@@ -1531,6 +1514,22 @@ SearchOutcome strip_search(const Engine& e, const std::vector<std::uint32_t>& it
   auto next_target = [&](cInt len, double ratio) {
     return std::max(lower, len - std::max<cInt>(1, static_cast<cInt>(static_cast<double>(len) * ratio)));
   };
+  // Loads the best layout into the separator and cuts the strip by `ratio`.
+  auto shrink_best = [&](double ratio) {
+    sep.load(out.best, std::min(out.length, max_length));
+    sep.shrink(next_target(out.length, ratio));
+  };
+  // Separates the current state; a success becomes the best layout.
+  auto attempt = [&] {
+    const bool ok = sep.separate(limits);
+    count_attempt();
+    if (ok) {
+      out.best = sep.cur;
+      out.length = length_of(out.best);
+      ++out.improvements;
+    }
+    return ok;
+  };
 
   // ---- exploration
   struct Infeasible {
@@ -1541,21 +1540,13 @@ SearchOutcome strip_search(const Engine& e, const std::vector<std::uint32_t>& it
   double step = 0.01;
   const double step_min = 0.001, step_max = 0.04;
   if (out.length > lower) {
-    sep.load(out.best, std::min(out.length, max_length));
-    cInt target = next_target(out.length, step);
-    sep.shrink(target);
+    shrink_best(step);
     while (!stopped() && Clock::now() < explore_end && (!explore_attempts || out.attempts < explore_attempts)) {
-      const bool ok = sep.separate(limits);
-      count_attempt();
-      if (ok) {
-        out.best = sep.cur;
-        out.length = length_of(out.best);
-        ++out.improvements;
+      if (attempt()) {
         pool.clear();
         if (out.length <= lower) break;
         step = std::min(step_max, step * 1.5);
-        sep.load(out.best, std::min(out.length, max_length));
-        sep.shrink(next_target(out.length, step));
+        shrink_best(step);
         continue;
       }
       if (stopped()) break;
@@ -1590,16 +1581,8 @@ SearchOutcome strip_search(const Engine& e, const std::vector<std::uint32_t>& it
              static_cast<double>(limits.max_attempts - explore_attempts);
     }
     frac = std::clamp(frac, 0.0, 1.0);
-    const double ratio = 0.0005 * (1 - frac) + 0.00001 * frac;
-    sep.load(out.best, std::min(out.length, max_length));
-    sep.shrink(next_target(out.length, ratio));
-    const bool ok = sep.separate(limits);
-    count_attempt();
-    if (ok) {
-      out.best = sep.cur;
-      out.length = length_of(out.best);
-      ++out.improvements;
-    }
+    shrink_best(0.0005 * (1 - frac) + 0.00001 * frac);
+    attempt();
   }
   return out;
 }

@@ -45,6 +45,31 @@ void expect_valid(const EtchResult& r) {
   EXPECT_TRUE(r.ok());
 }
 
+/// A sphere of `radius` offset inward by 1.5 mm (the felt print), and the seam between
+/// its two hemispheres carried onto it (smoothed).
+struct SpherePrint {
+  OffsetResult print;
+  SeamTransferResult seams;
+};
+SpherePrint hemisphere_seam_print(double radius) {
+  const Mesh s = icosphere(radius, 4);
+  std::vector<std::uint32_t> c(s.faces.size());
+  for (std::size_t f = 0; f < s.faces.size(); ++f) {
+    const Triangle& t = s.faces[f];
+    c[f] = (s.vertices[t[0]].z + s.vertices[t[1]].z + s.vertices[t[2]].z) > 0 ? 1 : 0;
+  }
+  OffsetOptions oo;
+  oo.thickness_mm = 1.5;
+  oo.deviation_samples = 0;
+  SpherePrint r;
+  r.print = inward_offset(s, oo);
+  SeamTransferOptions so;
+  so.offset_mm = 1.5;
+  so.smoothing_passes = 6;
+  r.seams = transfer_seams(s, chart_seams(s, c), r.print.mesh, so);
+  return r;
+}
+
 }  // namespace
 
 TEST(ChartSeams, BoxFacesGiveTheTwelveEdges) {
@@ -146,21 +171,10 @@ TEST(Grooves, GroovesMeetingThroughAThinWallAreMadeShallowerNotInvalid) {
 }
 
 TEST(Grooves, OnTheOffsetOfASphereAlongTransferredHemisphereSeam) {
-  const Mesh s = icosphere(20, 4);
-  std::vector<std::uint32_t> c(s.faces.size());
-  for (std::size_t f = 0; f < s.faces.size(); ++f) {
-    const Triangle& t = s.faces[f];
-    c[f] = (s.vertices[t[0]].z + s.vertices[t[1]].z + s.vertices[t[2]].z) > 0 ? 1 : 0;
-  }
-  OffsetOptions oo;
-  oo.thickness_mm = 1.5;
-  oo.deviation_samples = 0;
-  const OffsetResult print = inward_offset(s, oo);
+  const SpherePrint sp = hemisphere_seam_print(20);
+  const OffsetResult& print = sp.print;
+  const SeamTransferResult& moved = sp.seams;
   ASSERT_TRUE(print.ok());
-  SeamTransferOptions so;
-  so.offset_mm = 1.5;
-  so.smoothing_passes = 6;
-  const SeamTransferResult moved = transfer_seams(s, chart_seams(s, c), print.mesh, so);
   ASSERT_EQ(moved.seams.size(), 1u);
   EXPECT_TRUE(moved.seams[0].closed);
   // Smoothed: close to the circle of radius 18.5 on the print (the zigzag is gone).
@@ -223,21 +237,10 @@ TEST(Grooves, OnAStronglyCurvedPrintTheWallsConvergeLessWhenPushedTowardTheSeamN
   // A print of radius 8.5 mm: pushed 0.3 mm (half depth) along their own normals, the
   // walls at ±0.4 mm converge by about 3.5 %, so the groove measures narrow. Blending in
   // the normal at the nearest seam point halves that.
-  const Mesh s = icosphere(10, 4);
-  std::vector<std::uint32_t> c(s.faces.size());
-  for (std::size_t f = 0; f < s.faces.size(); ++f) {
-    const Triangle& t = s.faces[f];
-    c[f] = (s.vertices[t[0]].z + s.vertices[t[1]].z + s.vertices[t[2]].z) > 0 ? 1 : 0;
-  }
-  OffsetOptions oo;
-  oo.thickness_mm = 1.5;
-  oo.deviation_samples = 0;
-  const OffsetResult print = inward_offset(s, oo);
+  const SpherePrint sp = hemisphere_seam_print(10);
+  const OffsetResult& print = sp.print;
+  const SeamTransferResult& moved = sp.seams;
   ASSERT_TRUE(print.ok());
-  SeamTransferOptions so;
-  so.offset_mm = 1.5;
-  so.smoothing_passes = 6;
-  const SeamTransferResult moved = transfer_seams(s, chart_seams(s, c), print.mesh, so);
   ASSERT_EQ(moved.seams.size(), 1u);
   EtchOptions own;
   own.push_along_seam_normal = false;
