@@ -24,11 +24,11 @@ if(COVERIT_HAVE_UMOCKDEV)
   if(COVERIT_SANITIZE MATCHES "address")
     execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
                     OUTPUT_VARIABLE COVERIT_ASAN_RUNTIME OUTPUT_STRIP_TRAILING_WHITESPACE)
-    set(COVERIT_UMOCKDEV_RUNNER env COVERIT_REQUIRE_UMOCKDEV=1
+    set(COVERIT_UMOCKDEV_RUNNER env
         "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan_umockdev.supp"
         "LD_PRELOAD=${COVERIT_ASAN_RUNTIME}:libumockdev-preload.so.0")
   else()
-    set(COVERIT_UMOCKDEV_RUNNER env COVERIT_REQUIRE_UMOCKDEV=1 umockdev-wrapper)
+    set(COVERIT_UMOCKDEV_RUNNER umockdev-wrapper)
   endif()
   set_target_properties(test_devices_usb_sim PROPERTIES CROSSCOMPILING_EMULATOR "${COVERIT_UMOCKDEV_RUNNER}")
   gtest_discover_tests(test_devices_usb_sim DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)

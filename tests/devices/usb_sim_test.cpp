@@ -33,15 +33,12 @@ std::unique_ptr<simulators::UsbSimHarness> harness(const CutterProfile& p, simul
   return simulators::UsbSimHarness::create(p, so, why);
 }
 
-// Skips only when run by hand outside umockdev: every CTest entry of this file runs with
-// COVERIT_REQUIRE_UMOCKDEV=1 (tests/devices/CMakeLists.txt), where a missing harness fails.
-#define USB_HARNESS_OR_SKIP(var, profile, options)                                                  \
+// A missing harness is a failure, never a skip: CTest runs this file under umockdev
+// (tests/devices/CMakeLists.txt); run by hand, start it with umockdev-wrapper.
+#define USB_HARNESS_OR_FAIL(var, profile, options)                                                  \
   std::string why_##var;                                                                            \
   auto var = harness(profile, options, &why_##var);                                                 \
-  if (!var) {                                                                                       \
-    if (std::getenv("COVERIT_REQUIRE_UMOCKDEV")) FAIL() << why_##var;                               \
-    GTEST_SKIP() << why_##var;                                                                      \
-  }
+  if (!var) FAIL() << why_##var << " (run under umockdev-wrapper)"
 
 /// Runs the job through the profile's USB transport (libusb) on the harness's device.
 UsbRun run_usb(simulators::UsbSimHarness& h, const CutterProfile& p, const ToolPath& path, std::chrono::milliseconds deadline,
@@ -86,7 +83,7 @@ TEST(UsbSim, GpglThroughLibusbRecordsTwentyPatchesExactly) {
   simulators::SimOptions so;
   so.speed_factor = 50;
   so.backpressure = true;
-  USB_HARNESS_OR_SKIP(h, p, so);
+  USB_HARNESS_OR_FAIL(h, p, so);
   const ToolPath path = job(20);
   const UsbRun r = run_usb(*h, p, path, std::chrono::seconds(30), std::chrono::milliseconds(1500));
   ASSERT_TRUE(r.result.ok()) << r.result.error;
@@ -108,7 +105,7 @@ TEST(UsbSim, TwoHundredFiftySixByteBufferNeverOverflows) {
   simulators::SimOptions so;
   so.speed_factor = 2;  // motion slower than the pipe: the buffer fills and the pipe pushes back
   so.backpressure = true;
-  USB_HARNESS_OR_SKIP(h, p, so);
+  USB_HARNESS_OR_FAIL(h, p, so);
   const ToolPath path = job(6);
   const UsbRun r = run_usb(*h, p, path, std::chrono::seconds(30), std::chrono::seconds(5));
   ASSERT_TRUE(r.result.ok()) << r.result.error;
@@ -128,7 +125,7 @@ TEST(UsbSim, DisconnectMidJobFailsClearlyBeforeTheDeadline) {
   so.speed_factor = 20;
   so.backpressure = true;
   so.faults.disconnect_after_bytes = 300;
-  USB_HARNESS_OR_SKIP(h, p, so);
+  USB_HARNESS_OR_FAIL(h, p, so);
   const UsbRun r = run_usb(*h, p, job(8), std::chrono::seconds(8), std::chrono::milliseconds(700));
   EXPECT_EQ(r.result.state, JobState::Failed);
   EXPECT_NE(r.result.error.find("usb:0b4d:1137"), std::string::npos) << r.result.error;
@@ -142,7 +139,7 @@ TEST(UsbSim, UnplugWhileCuttingFailsClearly) {
   simulators::SimOptions so;
   so.speed_factor = 5;
   so.backpressure = true;
-  USB_HARNESS_OR_SKIP(h, p, so);
+  USB_HARNESS_OR_FAIL(h, p, so);
   simulators::UsbSimHarness* raw = h.get();
   const UsbRun r = run_usb(*h, p, job(10), std::chrono::seconds(8), std::chrono::milliseconds(700), [raw](const JobProgress& pr) {
     if (pr.paths_sent >= 3) raw->unplug();
@@ -159,7 +156,7 @@ TEST(UsbSim, NoMediaFailsAtOnce) {
   simulators::SimOptions so;
   so.backpressure = true;
   so.media_loaded = false;
-  USB_HARNESS_OR_SKIP(h, p, so);
+  USB_HARNESS_OR_FAIL(h, p, so);
   const UsbRun r = run_usb(*h, p, job(2), std::chrono::seconds(5), std::chrono::milliseconds(700));
   EXPECT_EQ(r.result.state, JobState::Failed);
   EXPECT_NE(r.result.error.find("no media"), std::string::npos) << r.result.error;
@@ -168,7 +165,7 @@ TEST(UsbSim, NoMediaFailsAtOnce) {
 
 TEST(UsbSim, ListsTheVirtualDevice) {
   const auto p = shipped("silhouette-cameo-4");
-  USB_HARNESS_OR_SKIP(h, p, simulators::SimOptions{});
+  USB_HARNESS_OR_FAIL(h, p, simulators::SimOptions{});
   std::string err;
   const auto list = list_usb_devices(&err);
   ASSERT_TRUE(err.empty()) << err;
@@ -186,7 +183,7 @@ TEST(UsbSim, StallFailsBeforeTheDeadline) {
   so.speed_factor = 20;
   so.backpressure = true;
   so.faults.stall_after_bytes = 300;
-  USB_HARNESS_OR_SKIP(h, p, so);
+  USB_HARNESS_OR_FAIL(h, p, so);
   const UsbRun r = run_usb(*h, p, job(8), std::chrono::seconds(8), std::chrono::milliseconds(700));
   EXPECT_EQ(r.result.state, JobState::Failed);
   EXPECT_NE(r.result.error.find("stall"), std::string::npos) << r.result.error;
@@ -199,7 +196,7 @@ TEST(UsbSim, CancelStopsTheJob) {
   simulators::SimOptions so;
   so.speed_factor = 1;
   so.backpressure = true;
-  USB_HARNESS_OR_SKIP(h, p, so);
+  USB_HARNESS_OR_FAIL(h, p, so);
   JobControl control;
   const UsbRun r = run_usb(
       *h, p, job(12), std::chrono::seconds(10), std::chrono::seconds(3),
