@@ -71,6 +71,8 @@ struct Row {
   std::size_t vsa_charts = 0, vsa_disks = 0;
   double vsa_ms = 0, vsa_dev = 0, vsa_l2 = 0;
   std::size_t vsa_flips = 0, vsa_flip_charts = 0, vsa_failed = 0;
+  std::size_t greedy_charts = 0;  ///< without dissolving and the second merge order
+  double greedy_ms = 0;
 };
 
 }  // namespace
@@ -147,6 +149,14 @@ int main(int argc, char** argv) {
     r.flips = e.flipped;
     r.flip_charts = e.charts_with_flips;
     r.failed = e.failed;
+    {
+      SegmentOptions g = base;
+      g.dissolve_charts = false;
+      g.stretch_merge_both_orders = false;
+      t0 = std::chrono::steady_clock::now();
+      r.greedy_charts = segment(ctx, {}, g).charts.size();
+      r.greedy_ms = ms_since(t0);
+    }
     t0 = std::chrono::steady_clock::now();
     const std::vector<std::uint32_t> v = bench::vsa_charts(mesh, r.charts);
     r.vsa_ms = ms_since(t0);
@@ -182,20 +192,23 @@ int main(int argc, char** argv) {
                  s.stats.stretch_merges, s.stats.lscm_checks);
   }
 
-  std::printf("\n%-9s %6s | %6s %5s %9s %9s %7s %6s | %6s %5s %9s %9s %7s %6s | %7s %7s %7s\n", "mesh", "faces",
-              "charts", "disks", "seg_ms", "dev_err", "L2", "flips", "vsa_ch", "disks", "vsa_ms", "dev_err", "L2",
-              "flips", "t_ratio", "dev_rat", "L2_rat");
+  std::printf("\n%-9s %6s | %6s %5s %9s %9s %7s %6s | %6s %5s %9s %9s %7s %6s | %7s %7s %7s | %6s %9s\n", "mesh",
+              "faces", "charts", "disks", "seg_ms", "dev_err", "L2", "flips", "vsa_ch", "disks", "vsa_ms", "dev_err", "L2",
+              "flips", "t_ratio", "dev_rat", "L2_rat", "greedy", "greedy_ms");
   for (const Row& r : rows) {
-    std::printf("%-9s %6zu | %6zu %5zu %9.1f %9.2e %7.4f %6zu | %6zu %5zu %9.1f %9.2e %7.4f %6zu | %7.3f %7.3f %7.4f\n",
+    std::printf("%-9s %6zu | %6zu %5zu %9.1f %9.2e %7.4f %6zu | %6zu %5zu %9.1f %9.2e %7.4f %6zu | %7.3f %7.3f %7.4f | "
+                "%6zu %9.1f\n",
                 r.mesh.c_str(), r.faces, r.charts, r.disks, r.seg_ms, r.dev, r.l2, r.flips, r.vsa_charts, r.vsa_disks,
-                r.vsa_ms, r.vsa_dev, r.vsa_l2, r.vsa_flips, r.seg_ms / r.vsa_ms, r.dev / r.vsa_dev, r.l2 / r.vsa_l2);
+                r.vsa_ms, r.vsa_dev, r.vsa_l2, r.vsa_flips, r.seg_ms / r.vsa_ms, r.dev / r.vsa_dev, r.l2 / r.vsa_l2,
+                r.greedy_charts, r.greedy_ms);
     if (r.failed || r.vsa_failed)
       std::printf("          LSCM failed on %zu of our charts, %zu of VSA's (excluded from L2)\n", r.failed,
                   r.vsa_failed);
   }
   std::printf("(L2: area-weighted Sander L2 stretch of plain CGAL LSCM per chart, each chart scaled to its 3D area;\n"
               " flips: LSCM triangles against the chart's orientation; dev_err: area-weighted (N.n - cos t)^2 against\n"
-              " each chart's best cone; ratios ours/VSA)\n");
+              " each chart's best cone; ratios ours/VSA; greedy: our charts and time without dissolving charts and\n"
+              " without the second merge order, SegmentOptions::dissolve_charts / stretch_merge_both_orders)\n");
 
   if (!bunny.faces.empty()) {
     std::printf("\nbunny (100 mm): chart count vs. stretch over tolerances\n%10s %7s %7s %6s %9s\n", "tolerance",

@@ -170,6 +170,9 @@ void write_segment_outputs(const SegmentArgs& a, const Project& project, const M
                        {"merges", r.stats.merges},
                        {"disk_splits", r.stats.disk_splits},
                        {"small_absorbed", r.stats.small_absorbed},
+                       {"stretch_splits", r.stats.stretch_splits},
+                       {"stretch_merges", r.stats.stretch_merges},
+                       {"dissolved", r.stats.dissolved},
                        {"hard_edges", r.stats.hard_edges / 2},
                        {"user_seed_faces", r.user_seed_faces},
                        {"diagnostics", r.diagnostics}};

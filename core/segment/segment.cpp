@@ -138,8 +138,7 @@ public:
     if (o_.max_chart_stretch > 0) {
       enforce_stretch();
       note(r, "after the stretch check");
-      if (o_.merge) merge_charts(std::max(o_.merge_mean_factor, o_.stretch_merge_mean_factor), true);
-      note(r, "after the stretch-checked merge");
+      if (o_.merge) final_merges(r);
     }
     report_progress(progress_, "segment", 0.95);
     finish(r);
@@ -627,6 +626,32 @@ private:
         }
         std::sort(cands_.begin(), cands_.end());
         const double mean_tol = mean_factor * tol_, max_tol = o_.merge_max_factor * tol_;
+        if (flatten_decides && least_stretch_first_) {
+          // Every candidate is flattened; the union with the least stretch wins.
+          std::uint32_t best = kNone;
+          double best_l2 = kInf;
+          for (const auto& [err, b] : cands_) {
+            if (err > mean_tol) break;
+            const std::array<std::uint32_t, 4> key{std::min(a, b), charts_[std::min(a, b)].content, std::max(a, b),
+                                                   charts_[std::max(a, b)].content};
+            if (std::find(refused_.begin(), refused_.end(), key) != refused_.end()) continue;
+            if (!union_topology(a, b).disk()) continue;
+            const detail::Flattening fl = flattening(uni_);
+            if (!accepts(fl)) {
+              refused_.push_back(key);
+              continue;
+            }
+            if (fl.l2 < best_l2) best_l2 = fl.l2, best = b;
+          }
+          if (best == kNone) continue;
+          const std::uint32_t kept = charts_[a].user ? a : best;
+          if (charts_[a].user) absorb(best, a); else absorb(a, best);
+          charts_[kept].flat = 1;
+          ++stats_.merges;
+          ++stats_.stretch_merges;
+          changed = true;
+          continue;
+        }
         for (const auto& [err, b] : cands_) {
           if (err > mean_tol) break;
           if (!flatten_decides) {
@@ -662,20 +687,238 @@ private:
     }
   }
 
+  /// The stretch-checked merge (then dissolve_charts) from the same charts in each merge
+  /// order (first fitting union, then least stretched union); the result with the fewest
+  /// charts is kept, the shorter total seam on a tie. Flattenings are shared through the
+  /// memo, so the second order costs only the unions the first did not try.
+  void final_merges(SegmentResult& r) {
+    const double factor = std::max(o_.merge_mean_factor, o_.stretch_merge_mean_factor);
+    const int orders = o_.stretch_merge_both_orders ? 2 : 1;
+    if (orders > 1) {
+      saved_label_ = label_;
+      saved_charts_ = charts_;
+      saved_faces_ = faces_of_;
+    }
+    const SegmentStats before = stats_;
+    std::size_t best_count = 0;
+    double best_seam = kInf;
+    int best_order = 0;
+    for (int order = 0; order < orders; ++order) {
+      if (order > 0) {
+        label_ = saved_label_;
+        charts_ = saved_charts_;
+        faces_of_ = saved_faces_;
+        const SegmentStats now = stats_;
+        stats_ = before;
+        stats_.lscm_checks = now.lscm_checks;
+        stats_.lscm_solves = now.lscm_solves;
+        stats_.lscm_cache_hits = now.lscm_cache_hits;
+        stats_.lscm_ms = now.lscm_ms;
+      }
+      least_stretch_first_ = order == 1;
+      merge_charts(factor, true);
+      const char* name = order == 0 ? "first fit" : "least stretch";
+      note(r, (std::string("after the stretch-checked merge (") + name + ")").c_str());
+      if (o_.dissolve_charts) {
+        dissolve_charts();
+        note(r, "after dissolving charts into their neighbours");
+      }
+      std::size_t count = 0;
+      for (std::uint32_t c = 0; c < charts_.size(); ++c) count += charts_[c].alive && !faces_of_[c].empty();
+      const double seam = seam_length();
+      if (order == 0 || count < best_count || (count == best_count && seam < best_seam - 1e-9)) {
+        best_count = count;
+        best_seam = seam;
+        best_order = order;
+        if (orders > 1) {
+          best_label_ = label_;
+          best_charts_ = charts_;
+          best_faces_ = faces_of_;
+          best_stats_ = stats_;
+        }
+      }
+    }
+    if (orders > 1 && best_order != orders - 1) {
+      const SegmentStats now = stats_;
+      label_.swap(best_label_);
+      charts_.swap(best_charts_);
+      faces_of_.swap(best_faces_);
+      stats_ = best_stats_;
+      stats_.lscm_checks = now.lscm_checks;
+      stats_.lscm_solves = now.lscm_solves;
+      stats_.lscm_cache_hits = now.lscm_cache_hits;
+      stats_.lscm_ms = now.lscm_ms;
+    }
+    if (orders > 1)
+      r.diagnostics.push_back(std::to_string(best_count) + " charts kept from the " +
+                              (best_order == 0 ? "first-fit" : "least-stretch") + " merge order");
+  }
+
+  /// Total length of the edges between different charts, mm (each edge once).
+  double seam_length() const {
+    double sum = 0;
+    for (std::uint32_t f = 0; f < nf_; ++f)
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t n = g_.neighbour[f][k];
+        if (n != kNoFace && n > f && label_[n] != label_[f]) sum += g_.edge_length[f][k];
+      }
+    return sum;
+  }
+
+  /// With the stretch check on: a chart no neighbour can take whole may still be shared
+  /// out: each of its faces goes to the neighbour nearest it (multi-source Dijkstra from
+  /// the shared borders over centroid distances, not across hard edges), and the change
+  /// is kept only if every neighbour that received faces stays a disk, fits its cone within
+  /// stretch_merge_mean_factor·τ and flattens within max_chart_stretch without flips.
+  /// Smallest chart first; repeated until no chart can be dissolved. User-seeded charts
+  /// are never dissolved (they may receive faces).
+  void dissolve_charts() {
+    const double mean_tol = std::max(o_.merge_mean_factor, o_.stretch_merge_mean_factor) * tol_;
+    bool changed = true;
+    while (changed) {
+      changed = false;
+      order_.clear();
+      for (std::uint32_t c = 0; c < charts_.size(); ++c)
+        if (charts_[c].alive && !charts_[c].user && !faces_of_[c].empty()) order_.push_back(c);
+      if (order_.size() < 2) return;
+      std::sort(order_.begin(), order_.end(), [&](auto x, auto y) { return charts_[x].area < charts_[y].area; });
+      for (std::uint32_t a : order_) {
+        if (!charts_[a].alive || faces_of_[a].empty()) continue;
+        if (try_dissolve(a, mean_tol)) {
+          ++stats_.dissolved;
+          changed = true;
+        }
+      }
+    }
+  }
+
+  bool try_dissolve(std::uint32_t a, double mean_tol) {
+    excluded_.clear();
+    for (;;) {
+      const std::uint32_t failed = dissolve_into_neighbours(a, mean_tol);
+      if (failed == kNone) return true;
+      if (failed == a) return false;
+      // The receiver that failed takes nothing next time; the others share its part.
+      excluded_.push_back(failed);
+    }
+  }
+
+  /// Faces of a from the border of `c`: the Dijkstra cost of a step onto face f, which
+  /// grows with how badly f fits c's cone (faces go to the neighbour that fits them).
+  double dissolve_step(std::uint32_t f, std::uint32_t c, double length) const {
+    return length * (1.0 + std::min(10.0, charts_[c].cone.error(g_.normal[f]) / tol_));
+  }
+
+  /// One attempt of try_dissolve: returns kNone when a was dissolved, the first receiver
+  /// whose union failed, or `a` when no receiver is left.
+  std::uint32_t dissolve_into_neighbours(std::uint32_t a, double mean_tol) {
+    for (std::uint32_t f : touched_) dist_[f] = kInf;
+    touched_.clear();
+    dheap_.clear();
+    if (owner_.size() != nf_) owner_.assign(nf_, kNone);
+    auto excluded = [&](std::uint32_t c) { return std::find(excluded_.begin(), excluded_.end(), c) != excluded_.end(); };
+    for (std::uint32_t f : faces_of_[a])
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t n = g_.neighbour[f][k];
+        if (n == kNoFace || label_[n] == a || hard_[3 * f + k] || excluded(label_[n]) || !compatible(f, label_[n]))
+          continue;
+        const double d = dissolve_step(f, label_[n], g_.centroid_distance[f][k]);
+        if (d < dist_[f]) {
+          if (dist_[f] == kInf) touched_.push_back(f);
+          dist_[f] = d;
+          owner_[f] = label_[n];
+          dheap_.push_back({d, f});
+        }
+      }
+    if (dheap_.empty()) return a;
+    std::make_heap(dheap_.begin(), dheap_.end(), std::greater<>());
+    while (!dheap_.empty()) {
+      std::pop_heap(dheap_.begin(), dheap_.end(), std::greater<>());
+      const auto [d, f] = dheap_.back();
+      dheap_.pop_back();
+      if (d > dist_[f]) continue;
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t n = g_.neighbour[f][k];
+        if (n == kNoFace || hard_[3 * f + k] || label_[n] != a || !compatible(n, owner_[f])) continue;
+        const double nd = d + dissolve_step(n, owner_[f], g_.centroid_distance[f][k]);
+        if (nd < dist_[n]) {
+          if (dist_[n] == kInf) touched_.push_back(n);
+          dist_[n] = nd;
+          owner_[n] = owner_[f];
+          dheap_.push_back({nd, n});
+          std::push_heap(dheap_.begin(), dheap_.end(), std::greater<>());
+        }
+      }
+    }
+    for (std::uint32_t f : faces_of_[a])
+      if (dist_[f] == kInf) return a;  // walled off by hard edges or excluded receivers
+    // Relabel tentatively, then check every receiver: no hard edge inside it (two faces of
+    // a across a hard edge may have gone to the same receiver), a disk, the cone, the LSCM.
+    for (std::uint32_t f : faces_of_[a]) label_[f] = owner_[f];
+    for (std::uint32_t f : faces_of_[a])
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t n = g_.neighbour[f][k];
+        if (n != kNoFace && hard_[3 * f + k] && label_[n] == label_[f]) {
+          for (std::uint32_t x : faces_of_[a]) label_[x] = a;
+          return owner_[f];
+        }
+      }
+    receivers_.clear();
+    for (std::uint32_t f : faces_of_[a])
+      if (std::find(receivers_.begin(), receivers_.end(), owner_[f]) == receivers_.end()) receivers_.push_back(owner_[f]);
+    for (std::uint32_t d : receivers_) {
+      uni_.assign(faces_of_[d].begin(), faces_of_[d].end());
+      ConeSums s = charts_[d].sums;
+      for (std::uint32_t f : faces_of_[a])
+        if (owner_[f] == d) {
+          uni_.push_back(f);
+          s.add(g_.normal[f], g_.area[f]);
+        }
+      if (fit_cone(s).mean_error > mean_tol ||
+          !topo_.compute(m_, g_, uni_, [&](std::uint32_t f) { return label_[f] == d; }).disk() ||
+          !flattens(uni_)) {
+        for (std::uint32_t f : faces_of_[a]) label_[f] = a;
+        return d;
+      }
+    }
+    for (std::uint32_t d : receivers_) {
+      ChartState& ch = charts_[d];
+      for (std::uint32_t f : faces_of_[a])
+        if (owner_[f] == d) {
+          faces_of_[d].push_back(f);
+          ch.sums.add(g_.normal[f], g_.area[f]);
+          ch.area += g_.area[f];
+          ++ch.count;
+        }
+      ch.cone = fit(ch);
+      ch.flat = 1;
+      ++ch.content;
+    }
+    faces_of_[a].clear();
+    charts_[a].alive = false;
+    charts_[a].area = 0;
+    charts_[a].count = 0;
+    charts_[a].sums = {};
+    return kNone;
+  }
+
   /// True when the faces flatten by a plain LSCM with L2 stretch <= max_chart_stretch and
   /// no flipped triangle (the faces must form a disk).
-  bool flattens(const std::vector<std::uint32_t>& faces) {
+  bool flattens(const std::vector<std::uint32_t>& faces) { return accepts(flattening(faces)); }
+
+  /// The plain LSCM of the faces (from the memo when this face set was flattened before).
+  detail::Flattening flattening(const std::vector<std::uint32_t>& faces) {
     ++stats_.lscm_checks;
     detail::FaceSetKey key;
     for (std::uint32_t f : faces) key.add(f);
     if (const auto it = memo_.flattenings.find(key); it != memo_.flattenings.end()) {
       ++stats_.lscm_cache_hits;
-      return accepts(it->second);
+      return it->second;
     }
     if (memo_.flattenings.size() >= memo_.max_flattenings) memo_.flattenings.clear();
     const detail::Flattening fl = flatten(faces);
     memo_.flattenings.emplace(key, fl);
-    return accepts(fl);
+    return fl;
   }
 
   bool accepts(const detail::Flattening& fl) const {
@@ -1144,6 +1387,13 @@ private:
   std::vector<std::uint32_t> user_seed_faces_;
   std::vector<std::array<std::uint32_t, 4>> refused_;
   std::vector<std::pair<std::uint32_t, double>> pair_nbr_;
+  std::vector<std::uint32_t> owner_;  ///< dissolve: receiving chart per face (valid where dist_ is finite)
+  std::vector<std::uint32_t> receivers_, excluded_;
+  bool least_stretch_first_ = false;  ///< merge_charts: the union with the least stretch wins
+  std::vector<std::uint32_t> saved_label_, best_label_;
+  std::vector<ChartState> saved_charts_, best_charts_;
+  std::vector<std::vector<std::uint32_t>> saved_faces_, best_faces_;
+  SegmentStats best_stats_;
   std::vector<std::uint32_t> layer_, rest_;  ///< unions that failed the stretch check
   std::vector<std::uint32_t> remap_, flat_verts_;
   Mesh flat_mesh_;

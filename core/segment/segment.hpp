@@ -129,6 +129,16 @@ struct SegmentOptions {
   /// this × τ (area-weighted mean) when their LSCM stays within max_chart_stretch without
   /// flips: the flattening, not the proxy, decides. Unitless; 0 = no such pass.
   double stretch_merge_mean_factor = 4.0;
+  /// With the stretch check on, after the last merge: a chart that no neighbour can take
+  /// whole is shared out among its neighbours (each face to the nearest one) when every
+  /// receiver still fits its cone within stretch_merge_mean_factor·τ, stays a disk and
+  /// flattens within max_chart_stretch; one chart fewer each time.
+  bool dissolve_charts = true;
+  /// With the stretch check on, the last merge runs in two orders from the same charts:
+  /// each chart (smallest first) takes its first fitting neighbour, or the neighbour whose
+  /// union is least stretched; the result with fewer charts is kept (the shorter seam on a
+  /// tie). Off: the first order only.
+  bool stretch_merge_both_orders = true;
   /// Rounds of stretch splitting at most (each round splits every failing chart once).
   int max_stretch_splits = 8;
 
@@ -175,6 +185,7 @@ struct SegmentStats {
   std::size_t boundary_moves = 0;
   std::size_t stretch_splits = 0;   ///< charts split by the stretch check
   std::size_t stretch_merges = 0;   ///< merges accepted by the stretch-checked pass
+  std::size_t dissolved = 0;        ///< charts shared out among their neighbours (dissolve_charts)
   std::size_t lscm_checks = 0;      ///< charts or unions flattened by the stretch check
   std::size_t lscm_solves = 0;      ///< of those, flattened here (the others: known face sets)
   std::size_t lscm_cache_hits = 0;  ///< of those, answered from the cache of face sets

@@ -1,6 +1,7 @@
 // Segmentation invariants on real and made-in-code meshes.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <set>
 
 #include "core/mesh/mesh_io.hpp"
@@ -125,6 +126,73 @@ TEST(Segment, StretchCheckBoundsEveryChartsLscmStretch) {
   EXPECT_EQ(e.failed, 0u);
   EXPECT_EQ(e.flipped, 0u);
   for (const ChartFlattening& c : e.charts) EXPECT_LE(c.stats.l2, 1.04) << "chart " << c.chart;
+}
+
+// The last merge: dissolving charts into their neighbours and trying both merge orders
+// can only remove charts, and every chart still flattens within the limit. Over these
+// meshes it removes some (felt-like options: τ 0.03, LSCM stretch 1.025).
+TEST(Segment, DissolvingAndBothMergeOrdersRemoveChartsWithinTheStretchLimit) {
+  const std::vector<Mesh> meshes{bunny(), test::uv_sphere(30, 48, 24), test::uv_sphere(60, 32, 16)};
+  SegmentOptions full;
+  full.dev_tolerance = 0.03;
+  full.max_chart_stretch = 1.025;
+  SegmentOptions greedy = full;
+  greedy.dissolve_charts = false;
+  greedy.stretch_merge_both_orders = false;
+  SegmentOptions dissolve_only = greedy;
+  dissolve_only.dissolve_charts = true;
+  std::size_t n_full = 0, n_greedy = 0, n_dissolve = 0, dissolved = 0;
+  for (const Mesh& m : meshes) {
+    const SegmentContext ctx = prepare_segmentation(m);
+    const SegmentResult rf = segment(ctx, {}, full), rg = segment(ctx, {}, greedy), rd = segment(ctx, {}, dissolve_only);
+    expect_partition(m, ctx, rf);
+    expect_partition(m, ctx, rd);
+    EXPECT_LE(rd.charts.size(), rg.charts.size());
+    EXPECT_LE(rf.charts.size(), rd.charts.size());
+    EXPECT_EQ(rg.stats.dissolved, 0u);
+    const LscmEvaluation e = evaluate_lscm(m, rf.chart_of_face, rf.charts.size());
+    EXPECT_EQ(e.failed, 0u);
+    EXPECT_EQ(e.flipped, 0u);
+    for (const ChartFlattening& c : e.charts) EXPECT_LE(c.stats.l2, 1.025) << "chart " << c.chart;
+    n_full += rf.charts.size();
+    n_greedy += rg.charts.size();
+    n_dissolve += rd.charts.size();
+    dissolved += rd.stats.dissolved;
+    std::printf("faces %zu: greedy %zu, dissolve %zu (%zu dissolved), both orders %zu\n", m.num_faces(),
+                rg.charts.size(), rd.charts.size(), rd.stats.dissolved, rf.charts.size());
+  }
+  EXPECT_GT(dissolved, 0u);
+  EXPECT_LT(n_dissolve, n_greedy);
+  EXPECT_LE(n_full, n_dissolve);
+}
+
+// Dissolving shares a chart's faces out across the charts around it: two of its faces
+// across a user seam must not end in the same chart.
+TEST(Segment, DissolvingNeverJoinsFacesAcrossAUserSeam) {
+  const Mesh m = test::uv_sphere(30, 48, 24);
+  const SegmentContext ctx = prepare_segmentation(m);
+  SegmentOptions o;
+  o.dev_tolerance = 0.03;
+  o.max_chart_stretch = 1.025;
+  std::size_t dissolved = 0, checked = 0;
+  for (VertexIndex start : {VertexIndex{60}, VertexIndex{300}, VertexIndex{500}, VertexIndex{700}}) {
+    SegmentConstraints c;
+    SeamPolyline seam;
+    for (VertexIndex v : {start, VertexIndex{start + 100}, VertexIndex{start + 250}}) seam.points_mm.push_back(m.vertices[v]);
+    c.seams.push_back(seam);
+    const SegmentResult r = segment(ctx, c, o);
+    expect_partition(m, ctx, r);
+    dissolved += r.stats.dissolved;
+    const std::vector<char> hard = hard_edges(m, ctx.graph, c.seams, 0);
+    for (std::uint32_t f = 0; f < m.num_faces(); ++f)
+      for (int k = 0; k < 3; ++k) {
+        if (!hard[3 * f + k]) continue;
+        ++checked;
+        EXPECT_NE(r.chart_of_face[f], r.chart_of_face[ctx.graph.neighbour[f][k]]) << "seam crossed at face " << f;
+      }
+  }
+  EXPECT_GT(checked, 20u);
+  EXPECT_GT(dissolved, 0u) << "no chart was dissolved: the seams were not tested against it";
 }
 
 TEST(Segment, FeatureAngleMakesCubeEdgesSeams) {
