@@ -51,9 +51,18 @@ public:
     for (std::size_t l = 0; l < seams.size(); ++l) {
       const auto& pts = seams[l].points;
       const std::size_t n = pts.size();
-      if (n == 1) segs_.push_back({pts[0], pts[0], static_cast<std::uint32_t>(l)});
-      for (std::size_t i = 0; i + 1 < n; ++i) segs_.push_back({pts[i], pts[i + 1], static_cast<std::uint32_t>(l)});
-      if (seams[l].closed && n > 2) segs_.push_back({pts[n - 1], pts[0], static_cast<std::uint32_t>(l)});
+      const auto line = static_cast<std::uint32_t>(l);
+      double arc = 0;
+      if (n == 1) segs_.push_back({pts[0], pts[0], line, 0});
+      for (std::size_t i = 0; i + 1 < n; ++i) {
+        segs_.push_back({pts[i], pts[i + 1], line, arc});
+        arc += norm(pts[i + 1] - pts[i]);
+      }
+      if (seams[l].closed && n > 2) {
+        segs_.push_back({pts[n - 1], pts[0], line, arc});
+        arc += norm(pts[0] - pts[n - 1]);
+      }
+      length_.push_back(seams[l].closed && n > 2 ? arc : -1.0);  // closed: its length (arc wraps)
     }
     for (std::uint32_t s = 0; s < segs_.size(); ++s) {
       int lo[3], hi[3];
@@ -97,10 +106,31 @@ public:
     return best;
   }
 
+  /// Nearest distance to another seam or to a stretch of seam `line` farther than
+  /// `min_arc` along it from arc length `arc` (where a seam doubles back), mm.
+  double distance_elsewhere(const Vec3& p, std::uint32_t line, double arc, double min_arc) const {
+    const auto it = cells_.find(key(coord(p.x), coord(p.y), coord(p.z)));
+    if (it == cells_.end()) return kInf;
+    double best = kInf;
+    for (std::uint32_t s : it->second) {
+      const Seg& g = segs_[s];
+      if (g.line == line) {
+        // Arc distance from `arc` to the segment's span [a0, a0 + |ab|].
+        const double a0 = g.arc0, a1 = g.arc0 + norm(g.b - g.a);
+        double gap = arc < a0 ? a0 - arc : (arc > a1 ? arc - a1 : 0.0);
+        if (const double L = length_[line]; L > 0) gap = std::min(gap, std::max(0.0, L - (std::max(arc, a1) - std::min(arc, a0))));
+        if (gap <= min_arc) continue;
+      }
+      best = std::min(best, point_segment_distance(p, g.a, g.b));
+    }
+    return best;
+  }
+
 private:
   struct Seg {
     Vec3 a, b;
     std::uint32_t line;
+    double arc0;  ///< arc length along its polyline at a, mm
   };
   int coord(double v) const { return static_cast<int>(std::floor(v / cell_)); }
   static std::uint64_t key(int x, int y, int z) {
@@ -109,6 +139,7 @@ private:
   }
   double radius_, cell_;
   std::vector<Seg> segs_;
+  std::vector<double> length_;  ///< per polyline: its length when closed, −1 when open
   std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells_;
 };
 
@@ -339,7 +370,7 @@ GrooveMeasure measure_grooves(const Mesh& etched, const Mesh& print, const std::
       const Vec3 a = point_at(pl, cum, s - 1.5 * w), b = point_at(pl, cum, s + 1.5 * w);
       const Vec3 u = normalized(p - a), v = normalized(b - p);
       if (squared_norm(u) == 0 || squared_norm(v) == 0 || dot(u, v) < cos_turn) continue;
-      if (idx.distance(p, static_cast<std::int64_t>(l)) < clear) continue;
+      if (idx.distance_elsewhere(p, static_cast<std::uint32_t>(l), s, 1.5 * clear) < clear) continue;
       ++g.sections;
       // The print's normal at the seam point (interpolated vertex normals).
       const auto hit = surface.closest(p, &hint);

@@ -31,8 +31,9 @@ namespace coverit {
 struct GrooveMeasureOptions {
   /// Distance between cross-sections along each seam, mm, > 0.
   double spacing_mm = 2.0;
-  /// No cross-section closer than this to a chain end or to another seam (junctions,
-  /// where grooves merge), in groove widths, ≥ 0.
+  /// No cross-section closer than this to a chain end, to another seam (junctions,
+  /// where grooves merge) or to a stretch of its own seam more than 1.5 × this away
+  /// along it (the seam doubles back or zigzags sharply), in groove widths, ≥ 0.
   double clearance_widths = 2.5;
   /// No cross-section where the seam turns by more than this over ±1.5 widths, degrees.
   double max_turn_deg = 25;

@@ -131,6 +131,26 @@ TEST(Grooves, StraightGrooveHasTheRequestedWidthDepthAndVolume) {
   EXPECT_EQ(bounding_box(r.mesh).min.z, 0.0);
 }
 
+// A seam that doubles back closer than a groove width merges its two grooves into one
+// wide channel, as at a junction: those cross-sections are not measured against the
+// requested width (the straight seam beside them is).
+TEST(Grooves, ASeamDoublingBackIsNotMeasuredWhereItsGroovesMerge) {
+  const Mesh box = box_mesh({0, 0, 0}, {40, 40, 20}, 6);
+  Polyline3 hairpin = line({5, 10, 20}, {30, 10, 20}, 25);
+  for (int i = 1; i <= 4; ++i) {  // a U-turn of radius 0.3 mm
+    const double a = std::numbers::pi * (-0.5 + i / 4.0);
+    hairpin.points.push_back({30 + 0.3 * std::cos(a), 10.3 + 0.3 * std::sin(a), 20});
+  }
+  for (int i = 1; i <= 25; ++i) hairpin.points.push_back({30 - i * 1.0, 10.6, 20});
+  const std::vector<Polyline3> seams{hairpin, line({5, 30, 20}, {35, 30, 20}, 10)};
+  const EtchResult r = etch_grooves(box, seams, {});
+  expect_valid(r);
+  ASSERT_GT(r.measured.measured, 5u);
+  EXPECT_LT(r.measured.measured, 20u);  // the straight seam's sections only
+  EXPECT_GE(r.measured.within_10pct, 0.95);
+  EXPECT_EQ(r.measured.width_high, 0u);
+}
+
 TEST(Grooves, WidthAndDepthFollowTheOptions) {
   const Mesh box = box_mesh({0, 0, 0}, {40, 40, 20}, 5);
   EtchOptions o;
