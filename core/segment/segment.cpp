@@ -687,10 +687,10 @@ private:
     }
   }
 
-  /// The stretch-checked merge (then dissolve_charts) from the same charts in each merge
-  /// order (first fitting union, then least stretched union); the result with the fewest
-  /// charts is kept, the shorter total seam on a tie. Flattenings are shared through the
-  /// memo, so the second order costs only the unions the first did not try.
+  /// The stretch-checked merge from the same charts in each merge order (first fitting
+  /// union, then least stretched union); the result with the fewest charts is kept, the
+  /// shorter total seam on a tie, and dissolve_charts runs on it. Flattenings are shared
+  /// through the memo, so the second order costs only the unions the first did not try.
   void final_merges(SegmentResult& r) {
     const double factor = std::max(o_.merge_mean_factor, o_.stretch_merge_mean_factor);
     const int orders = o_.stretch_merge_both_orders ? 2 : 1;
@@ -719,10 +719,6 @@ private:
       merge_charts(factor, true);
       const char* name = order == 0 ? "first fit" : "least stretch";
       note(r, (std::string("after the stretch-checked merge (") + name + ")").c_str());
-      if (o_.dissolve_charts) {
-        dissolve_charts();
-        note(r, "after dissolving charts into their neighbours");
-      }
       std::size_t count = 0;
       for (std::uint32_t c = 0; c < charts_.size(); ++c) count += charts_[c].alive && !faces_of_[c].empty();
       const double seam = seam_length();
@@ -752,6 +748,10 @@ private:
     if (orders > 1)
       r.diagnostics.push_back(std::to_string(best_count) + " charts kept from the " +
                               (best_order == 0 ? "first-fit" : "least-stretch") + " merge order");
+    if (o_.dissolve_charts) {
+      dissolve_charts();
+      note(r, "after dissolving charts into their neighbours");
+    }
   }
 
   /// Total length of the edges between different charts, mm (each edge once).
@@ -782,8 +782,12 @@ private:
         if (charts_[c].alive && !charts_[c].user && !faces_of_[c].empty()) order_.push_back(c);
       if (order_.size() < 2) return;
       std::sort(order_.begin(), order_.end(), [&](auto x, auto y) { return charts_[x].area < charts_[y].area; });
+      std::size_t alive = 0;
+      for (const ChartState& c : charts_) alive += c.alive && c.count > 0;
+      const double max_area = o_.dissolve_max_area_factor * g_.total_area_mm2 / static_cast<double>(std::max<std::size_t>(1, alive));
       for (std::uint32_t a : order_) {
         if (!charts_[a].alive || faces_of_[a].empty()) continue;
+        if (charts_[a].area > max_area) break;  // sorted: the rest are larger
         if (try_dissolve(a, mean_tol)) {
           ++stats_.dissolved;
           changed = true;
@@ -797,7 +801,7 @@ private:
     for (;;) {
       const std::uint32_t failed = dissolve_into_neighbours(a, mean_tol);
       if (failed == kNone) return true;
-      if (failed == a) return false;
+      if (failed == a || static_cast<int>(excluded_.size()) >= o_.dissolve_max_exclusions) return false;
       // The receiver that failed takes nothing next time; the others share its part.
       excluded_.push_back(failed);
     }

@@ -134,6 +134,12 @@ struct SegmentOptions {
   /// receiver still fits its cone within stretch_merge_mean_factor·τ, stays a disk and
   /// flattens within max_chart_stretch; one chart fewer each time.
   bool dissolve_charts = true;
+  /// Only charts up to this × the mean chart area are tried (larger ones would overload
+  /// their neighbours, and each try flattens every receiver), unitless.
+  double dissolve_max_area_factor = 1.0;
+  /// A receiver that fails is left out and the others share its part: at most this many
+  /// times per chart.
+  int dissolve_max_exclusions = 2;
   /// With the stretch check on, the last merge runs in two orders from the same charts:
   /// each chart (smallest first) takes its first fitting neighbour, or the neighbour whose
   /// union is least stretched; the result with fewer charts is kept (the shorter seam on a
