@@ -1441,6 +1441,8 @@ void validate_options(const SegmentOptions& o) {
   if (!(o.max_chart_stretch == 0 || o.max_chart_stretch >= 1)) bad("max_chart_stretch", "must be 0 (off) or >= 1");
   nonneg(o.stretch_merge_mean_factor, "stretch_merge_mean_factor");
   if (o.max_stretch_splits < 0) bad("max_stretch_splits", "must be >= 0");
+  nonneg(o.dissolve_max_area_factor, "dissolve_max_area_factor");
+  if (o.dissolve_max_exclusions < 0) bad("dissolve_max_exclusions", "must be >= 0");
 }
 
 SegmentContext prepare_segmentation(const Mesh& mesh, const PrepareOptions& o) {

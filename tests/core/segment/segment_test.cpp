@@ -1,6 +1,7 @@
 // Segmentation invariants on real and made-in-code meshes.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <set>
 
@@ -128,7 +129,7 @@ TEST(Segment, StretchCheckBoundsEveryChartsLscmStretch) {
   for (const ChartFlattening& c : e.charts) EXPECT_LE(c.stats.l2, 1.04) << "chart " << c.chart;
 }
 
-// The last merge: dissolving charts into their neighbours and trying both merge orders
+// The last merge: trying both merge orders, then dissolving charts into their neighbours,
 // can only remove charts, and every chart still flattens within the limit. Over these
 // meshes it removes some (felt-like options: τ 0.03, LSCM stretch 1.025).
 TEST(Segment, DissolvingAndBothMergeOrdersRemoveChartsWithinTheStretchLimit) {
@@ -148,7 +149,7 @@ TEST(Segment, DissolvingAndBothMergeOrdersRemoveChartsWithinTheStretchLimit) {
     expect_partition(m, ctx, rf);
     expect_partition(m, ctx, rd);
     EXPECT_LE(rd.charts.size(), rg.charts.size());
-    EXPECT_LE(rf.charts.size(), rd.charts.size());
+    EXPECT_LE(rf.charts.size(), rg.charts.size());  // the kept order had no more, dissolving only removes
     EXPECT_EQ(rg.stats.dissolved, 0u);
     const LscmEvaluation e = evaluate_lscm(m, rf.chart_of_face, rf.charts.size());
     EXPECT_EQ(e.failed, 0u);
@@ -163,7 +164,7 @@ TEST(Segment, DissolvingAndBothMergeOrdersRemoveChartsWithinTheStretchLimit) {
   }
   EXPECT_GT(dissolved, 0u);
   EXPECT_LT(n_dissolve, n_greedy);
-  EXPECT_LE(n_full, n_dissolve);
+  EXPECT_LT(n_full, n_greedy);
 }
 
 // Dissolving shares a chart's faces out across the charts around it: two of its faces
@@ -217,6 +218,12 @@ TEST(Segment, BadOptionsNameTheField) {
   } catch (const UserError& e) {
     EXPECT_NE(std::string(e.what()).find("dev_tolerance"), std::string::npos) << e.what();
   }
+  SegmentOptions d;
+  d.dissolve_max_area_factor = std::nan("");
+  EXPECT_THROW(segment(ctx, {}, d), UserError);
+  d = {};
+  d.dissolve_max_exclusions = -1;
+  EXPECT_THROW(segment(ctx, {}, d), UserError);
 }
 
 TEST(Cone, FitsACylinderAndAPlaneExactly) {
