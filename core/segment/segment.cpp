@@ -356,6 +356,15 @@ private:
   /// hard edges; returns the farthest reached face. Leaves distances in dist_.
   template <class Allowed>
   std::uint32_t dijkstra_farthest(const std::vector<std::uint32_t>& sources, Allowed allowed) {
+    dijkstra_sources(sources);
+    const std::uint32_t far = run_dijkstra(
+        [&](std::uint32_t f, int k, std::uint32_t n) { return allowed(n) ? g_.centroid_distance[f][k] : kInf; },
+        [](std::uint32_t, std::uint32_t) {});
+    return sources.empty() ? 0 : far;
+  }
+
+  /// Clears the distances of the last Dijkstra and starts one from `sources` at 0.
+  void dijkstra_sources(const std::vector<std::uint32_t>& sources) {
     for (std::uint32_t f : touched_) dist_[f] = kInf;
     touched_.clear();
     dheap_.clear();
@@ -364,8 +373,16 @@ private:
       touched_.push_back(s);
       dheap_.push_back({0.0, s});
     }
+  }
+
+  /// Dijkstra over the face graph from what dheap_ holds (dist_ and touched_ set for it),
+  /// never across hard edges: the step from f over its edge k to n costs step(f, k, n)
+  /// (+inf: not taken); relaxed(f, n) runs each time n gets nearer through f. Returns
+  /// the farthest face reached (the first popped at the largest distance).
+  template <class Step, class Relaxed>
+  std::uint32_t run_dijkstra(Step step, Relaxed relaxed) {
     std::make_heap(dheap_.begin(), dheap_.end(), std::greater<>());
-    std::uint32_t far = sources.empty() ? 0 : sources.front();
+    std::uint32_t far = 0;
     double fard = -1;
     while (!dheap_.empty()) {
       std::pop_heap(dheap_.begin(), dheap_.end(), std::greater<>());
@@ -375,11 +392,14 @@ private:
       if (d > fard) fard = d, far = f;
       for (int k = 0; k < 3; ++k) {
         const std::uint32_t n = g_.neighbour[f][k];
-        if (n == kNoFace || hard_[3 * f + k] || !allowed(n)) continue;
-        const double nd = d + g_.centroid_distance[f][k];
+        if (n == kNoFace || hard_[3 * f + k]) continue;
+        const double c = step(f, k, n);
+        if (!(c < kInf)) continue;
+        const double nd = d + c;
         if (nd < dist_[n]) {
           if (dist_[n] == kInf) touched_.push_back(n);
           dist_[n] = nd;
+          relaxed(f, n);
           dheap_.push_back({nd, n});
           std::push_heap(dheap_.begin(), dheap_.end(), std::greater<>());
         }
@@ -491,32 +511,10 @@ private:
     if (sources_.empty()) return;
     // Same-chart steps only: the Dijkstra's allowed() sees the label of the step's target,
     // so compare against the label of the face it came from through a chart-local graph.
-    for (std::uint32_t f : touched_) dist_[f] = kInf;
-    touched_.clear();
-    dheap_.clear();
-    for (std::uint32_t s : sources_) {
-      dist_[s] = 0;
-      touched_.push_back(s);
-      dheap_.push_back({0.0, s});
-    }
-    std::make_heap(dheap_.begin(), dheap_.end(), std::greater<>());
-    while (!dheap_.empty()) {
-      std::pop_heap(dheap_.begin(), dheap_.end(), std::greater<>());
-      const auto [d, f] = dheap_.back();
-      dheap_.pop_back();
-      if (d > dist_[f]) continue;
-      for (int k = 0; k < 3; ++k) {
-        const std::uint32_t n = g_.neighbour[f][k];
-        if (n == kNoFace || hard_[3 * f + k] || label_[n] != label_[f]) continue;
-        const double nd = d + g_.centroid_distance[f][k];
-        if (nd < dist_[n]) {
-          if (dist_[n] == kInf) touched_.push_back(n);
-          dist_[n] = nd;
-          dheap_.push_back({nd, n});
-          std::push_heap(dheap_.begin(), dheap_.end(), std::greater<>());
-        }
-      }
-    }
+    dijkstra_sources(sources_);
+    run_dijkstra(
+        [&](std::uint32_t f, int k, std::uint32_t n) { return label_[n] == label_[f] ? g_.centroid_distance[f][k] : kInf; },
+        [](std::uint32_t, std::uint32_t) {});
     best_.assign(charts_.size(), -1.0);
     std::vector<std::uint32_t>& pick = pick_;
     pick.assign(charts_.size(), kNone);
@@ -835,25 +833,12 @@ private:
         }
       }
     if (dheap_.empty()) return a;
-    std::make_heap(dheap_.begin(), dheap_.end(), std::greater<>());
-    while (!dheap_.empty()) {
-      std::pop_heap(dheap_.begin(), dheap_.end(), std::greater<>());
-      const auto [d, f] = dheap_.back();
-      dheap_.pop_back();
-      if (d > dist_[f]) continue;
-      for (int k = 0; k < 3; ++k) {
-        const std::uint32_t n = g_.neighbour[f][k];
-        if (n == kNoFace || hard_[3 * f + k] || label_[n] != a || !compatible(n, owner_[f])) continue;
-        const double nd = d + dissolve_step(n, owner_[f], g_.centroid_distance[f][k]);
-        if (nd < dist_[n]) {
-          if (dist_[n] == kInf) touched_.push_back(n);
-          dist_[n] = nd;
-          owner_[n] = owner_[f];
-          dheap_.push_back({nd, n});
-          std::push_heap(dheap_.begin(), dheap_.end(), std::greater<>());
-        }
-      }
-    }
+    run_dijkstra(
+        [&](std::uint32_t f, int k, std::uint32_t n) {
+          return label_[n] == a && compatible(n, owner_[f]) ? dissolve_step(n, owner_[f], g_.centroid_distance[f][k])
+                                                            : kInf;
+        },
+        [&](std::uint32_t f, std::uint32_t n) { owner_[n] = owner_[f]; });
     for (std::uint32_t f : faces_of_[a])
       if (dist_[f] == kInf) return a;  // walled off by hard edges or excluded receivers
     // Relabel tentatively, then check every receiver: no hard edge inside it (two faces of
