@@ -698,6 +698,15 @@ private:
       saved_faces_ = faces_of_;
     }
     const SegmentStats before = stats_;
+    // Goes back to the stats of a kept state; the LSCM counters count all the work done.
+    auto restore_stats = [&](const SegmentStats& kept) {
+      const SegmentStats now = stats_;
+      stats_ = kept;
+      stats_.lscm_checks = now.lscm_checks;
+      stats_.lscm_solves = now.lscm_solves;
+      stats_.lscm_cache_hits = now.lscm_cache_hits;
+      stats_.lscm_ms = now.lscm_ms;
+    };
     std::size_t best_count = 0;
     double best_seam = kInf;
     int best_order = 0;
@@ -706,12 +715,7 @@ private:
         label_ = saved_label_;
         charts_ = saved_charts_;
         faces_of_ = saved_faces_;
-        const SegmentStats now = stats_;
-        stats_ = before;
-        stats_.lscm_checks = now.lscm_checks;
-        stats_.lscm_solves = now.lscm_solves;
-        stats_.lscm_cache_hits = now.lscm_cache_hits;
-        stats_.lscm_ms = now.lscm_ms;
+        restore_stats(before);
       }
       least_stretch_first_ = order == 1;
       merge_charts(factor, true);
@@ -733,15 +737,10 @@ private:
       }
     }
     if (orders > 1 && best_order != orders - 1) {
-      const SegmentStats now = stats_;
       label_.swap(best_label_);
       charts_.swap(best_charts_);
       faces_of_.swap(best_faces_);
-      stats_ = best_stats_;
-      stats_.lscm_checks = now.lscm_checks;
-      stats_.lscm_solves = now.lscm_solves;
-      stats_.lscm_cache_hits = now.lscm_cache_hits;
-      stats_.lscm_ms = now.lscm_ms;
+      restore_stats(best_stats_);
     }
     if (orders > 1)
       r.diagnostics.push_back(std::to_string(best_count) + " charts kept from the " +
