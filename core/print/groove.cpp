@@ -94,15 +94,12 @@ public:
     }
     return best < kInf;
   }
-  /// Nearest seam distance, ignoring polyline `skip` (−1: none).
-  double distance(const Vec3& p, std::int64_t skip = -1) const {
+  /// Nearest seam distance.
+  double distance(const Vec3& p) const {
     const auto it = cells_.find(key(coord(p.x), coord(p.y), coord(p.z)));
     if (it == cells_.end()) return kInf;
     double best = kInf;
-    for (std::uint32_t s : it->second) {
-      if (static_cast<std::int64_t>(segs_[s].line) == skip) continue;
-      best = std::min(best, point_segment_distance(p, segs_[s].a, segs_[s].b));
-    }
+    for (std::uint32_t s : it->second) best = std::min(best, point_segment_distance(p, segs_[s].a, segs_[s].b));
     return best;
   }
 

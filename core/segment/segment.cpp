@@ -152,9 +152,15 @@ public:
   }
 
 private:
-  void note(SegmentResult& r, const char* stage) {
+  /// Charts that still own faces.
+  std::size_t live_charts() const {
     std::size_t n = 0;
-    for (std::size_t c = 0; c < charts_.size(); ++c) n += charts_[c].alive && charts_[c].count > 0;
+    for (const ChartState& c : charts_) n += c.alive && c.count > 0;
+    return n;
+  }
+
+  void note(SegmentResult& r, const char* stage) {
+    const std::size_t n = live_charts();
     const auto now = std::chrono::steady_clock::now();
     const long ms = std::lround(std::chrono::duration<double, std::milli>(now - last_note_).count());
     std::string line = std::to_string(n) + " charts " + stage + " (" + std::to_string(ms) + " ms";
@@ -363,11 +369,16 @@ private:
     return sources.empty() ? 0 : far;
   }
 
-  /// Clears the distances of the last Dijkstra and starts one from `sources` at 0.
-  void dijkstra_sources(const std::vector<std::uint32_t>& sources) {
+  /// Clears the distances and the heap of the last Dijkstra.
+  void dijkstra_reset() {
     for (std::uint32_t f : touched_) dist_[f] = kInf;
     touched_.clear();
     dheap_.clear();
+  }
+
+  /// Starts a Dijkstra from `sources` at distance 0.
+  void dijkstra_sources(const std::vector<std::uint32_t>& sources) {
+    dijkstra_reset();
     for (std::uint32_t s : sources) {
       dist_[s] = 0;
       touched_.push_back(s);
@@ -583,17 +594,22 @@ private:
   void absorb(std::uint32_t from, std::uint32_t into) {
     for (std::uint32_t f : faces_of_[from]) label_[f] = into;
     faces_of_[into].insert(faces_of_[into].end(), faces_of_[from].begin(), faces_of_[from].end());
-    faces_of_[from].clear();
     charts_[into].sums.add(charts_[from].sums);
     charts_[into].area += charts_[from].area;
     charts_[into].count += charts_[from].count;
     charts_[into].cone = fit(charts_[into]);
     charts_[into].flat = 0;
     ++charts_[into].content;
-    charts_[from].alive = false;
-    charts_[from].area = 0;
-    charts_[from].count = 0;
-    charts_[from].sums = {};
+    retire(from);
+  }
+
+  /// Chart c, whose faces all went elsewhere, is gone.
+  void retire(std::uint32_t c) {
+    faces_of_[c].clear();
+    charts_[c].alive = false;
+    charts_[c].area = 0;
+    charts_[c].count = 0;
+    charts_[c].sums = {};
   }
 
   /// Merge adjacent charts, smallest first, best-fitting union first. A union must be a
@@ -624,32 +640,11 @@ private:
         }
         std::sort(cands_.begin(), cands_.end());
         const double mean_tol = mean_factor * tol_, max_tol = o_.merge_max_factor * tol_;
-        if (flatten_decides && least_stretch_first_) {
-          // Every candidate is flattened; the union with the least stretch wins.
-          std::uint32_t best = kNone;
-          double best_l2 = kInf;
-          for (const auto& [err, b] : cands_) {
-            if (err > mean_tol) break;
-            const std::array<std::uint32_t, 4> key{std::min(a, b), charts_[std::min(a, b)].content, std::max(a, b),
-                                                   charts_[std::max(a, b)].content};
-            if (std::find(refused_.begin(), refused_.end(), key) != refused_.end()) continue;
-            if (!union_topology(a, b).disk()) continue;
-            const detail::Flattening fl = flattening(uni_);
-            if (!accepts(fl)) {
-              refused_.push_back(key);
-              continue;
-            }
-            if (fl.l2 < best_l2) best_l2 = fl.l2, best = b;
-          }
-          if (best == kNone) continue;
-          const std::uint32_t kept = charts_[a].user ? a : best;
-          if (charts_[a].user) absorb(best, a); else absorb(a, best);
-          charts_[kept].flat = 1;
-          ++stats_.merges;
-          ++stats_.stretch_merges;
-          changed = true;
-          continue;
-        }
+        // First-fit: the first candidate that passes; least-stretch (flatten_decides only):
+        // every candidate is flattened and the passing union with the least stretch wins.
+        const bool least_stretch = flatten_decides && least_stretch_first_ && check_stretch;
+        std::uint32_t chosen = kNone;
+        double chosen_l2 = kInf;
         for (const auto& [err, b] : cands_) {
           if (err > mean_tol) break;
           if (!flatten_decides) {
@@ -668,19 +663,26 @@ private:
                                                  charts_[std::max(a, b)].content};
           if (check_stretch && std::find(refused_.begin(), refused_.end(), key) != refused_.end()) continue;
           if (!union_topology(a, b).disk()) continue;
-          if (check_stretch && !flattens(uni_)) {
-            refused_.push_back(key);
-            continue;
+          double l2 = 0;
+          if (check_stretch) {
+            const detail::Flattening fl = flattening(uni_);
+            if (!accepts(fl)) {
+              refused_.push_back(key);
+              continue;
+            }
+            l2 = fl.l2;
           }
-          // The user-seeded chart keeps its id.
-          const std::uint32_t kept = charts_[a].user ? a : b;
-          if (charts_[a].user) absorb(b, a); else absorb(a, b);
-          if (check_stretch) charts_[kept].flat = 1;
-          ++stats_.merges;
-          if (flatten_decides) ++stats_.stretch_merges;
-          changed = true;
-          break;
+          if (l2 < chosen_l2) chosen = b, chosen_l2 = l2;
+          if (!least_stretch) break;
         }
+        if (chosen == kNone) continue;
+        // The user-seeded chart keeps its id.
+        const std::uint32_t kept = charts_[a].user ? a : chosen;
+        if (charts_[a].user) absorb(chosen, a); else absorb(a, chosen);
+        if (check_stretch) charts_[kept].flat = 1;
+        ++stats_.merges;
+        if (flatten_decides) ++stats_.stretch_merges;
+        changed = true;
       }
     }
   }
@@ -721,8 +723,7 @@ private:
       merge_charts(factor, true);
       const char* name = order == 0 ? "first fit" : "least stretch";
       note(r, (std::string("after the stretch-checked merge (") + name + ")").c_str());
-      std::size_t count = 0;
-      for (std::uint32_t c = 0; c < charts_.size(); ++c) count += charts_[c].alive && !faces_of_[c].empty();
+      const std::size_t count = live_charts();
       const double seam = seam_length();
       if (order == 0 || count < best_count || (count == best_count && seam < best_seam - 1e-9)) {
         best_count = count;
@@ -779,9 +780,8 @@ private:
         if (charts_[c].alive && !charts_[c].user && !faces_of_[c].empty()) order_.push_back(c);
       if (order_.size() < 2) return;
       std::sort(order_.begin(), order_.end(), [&](auto x, auto y) { return charts_[x].area < charts_[y].area; });
-      std::size_t alive = 0;
-      for (const ChartState& c : charts_) alive += c.alive && c.count > 0;
-      const double max_area = o_.dissolve_max_area_factor * g_.total_area_mm2 / static_cast<double>(std::max<std::size_t>(1, alive));
+      const double max_area =
+          o_.dissolve_max_area_factor * g_.total_area_mm2 / static_cast<double>(std::max<std::size_t>(1, live_charts()));
       for (std::uint32_t a : order_) {
         if (!charts_[a].alive || faces_of_[a].empty()) continue;
         if (charts_[a].area > max_area) break;  // sorted: the rest are larger
@@ -813,9 +813,7 @@ private:
   /// One attempt of try_dissolve: returns kNone when a was dissolved, the first receiver
   /// whose union failed, or `a` when no receiver is left.
   std::uint32_t dissolve_into_neighbours(std::uint32_t a, double mean_tol) {
-    for (std::uint32_t f : touched_) dist_[f] = kInf;
-    touched_.clear();
-    dheap_.clear();
+    dijkstra_reset();
     if (owner_.size() != nf_) owner_.assign(nf_, kNone);
     auto excluded = [&](std::uint32_t c) { return std::find(excluded_.begin(), excluded_.end(), c) != excluded_.end(); };
     for (std::uint32_t f : faces_of_[a])
@@ -882,11 +880,7 @@ private:
       ch.flat = 1;
       ++ch.content;
     }
-    faces_of_[a].clear();
-    charts_[a].alive = false;
-    charts_[a].area = 0;
-    charts_[a].count = 0;
-    charts_[a].sums = {};
+    retire(a);
     return kNone;
   }
 

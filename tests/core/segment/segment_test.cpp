@@ -34,6 +34,33 @@ void expect_partition(const Mesh& m, const SegmentContext& ctx, const SegmentRes
   }
 }
 
+/// Checks that no chart crosses a hard edge of the user seams; returns the hard edges seen
+/// (each from both sides).
+std::size_t expect_seams_not_crossed(const Mesh& m, const SegmentContext& ctx, const SegmentConstraints& c,
+                                     const SegmentResult& r) {
+  const std::vector<char> hard = hard_edges(m, ctx.graph, c.seams, 0);
+  std::size_t n_hard = 0;
+  for (std::uint32_t f = 0; f < m.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      if (!hard[3 * f + k]) continue;
+      ++n_hard;
+      const std::uint32_t n = ctx.graph.neighbour[f][k];
+      EXPECT_NE(n, kNoFace);
+      if (n != kNoFace) {
+        EXPECT_NE(r.chart_of_face[f], r.chart_of_face[n]) << "seam crossed between faces " << f << " and " << n;
+      }
+    }
+  return n_hard;
+}
+
+/// Felt-like options: τ 0.03, per-chart LSCM stretch 1.025.
+SegmentOptions felt_like() {
+  SegmentOptions o;
+  o.dev_tolerance = 0.03;
+  o.max_chart_stretch = 1.025;
+  return o;
+}
+
 TEST(Segment, BunnyChartsPartitionIntoDisks) {
   const Mesh m = bunny();
   const SegmentContext ctx = prepare_segmentation(m);
@@ -62,17 +89,7 @@ TEST(Segment, UserSeedOwnsItsFaceAndUserSeamIsNeverCrossed) {
   EXPECT_EQ(r.chart_of_face[2000], 1u);
   EXPECT_TRUE(r.charts[0].user_seeded);
   EXPECT_TRUE(r.charts[1].user_seeded);
-  const std::vector<char> hard = hard_edges(m, ctx.graph, c.seams, 0);
-  std::size_t n_hard = 0;
-  for (std::uint32_t f = 0; f < m.num_faces(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      if (!hard[3 * f + k]) continue;
-      ++n_hard;
-      const std::uint32_t n = ctx.graph.neighbour[f][k];
-      ASSERT_NE(n, kNoFace);
-      EXPECT_NE(r.chart_of_face[f], r.chart_of_face[n]) << "seam crossed between faces " << f << " and " << n;
-    }
-  EXPECT_GT(n_hard, 10u);
+  EXPECT_GT(expect_seams_not_crossed(m, ctx, c, r), 10u);
 }
 
 TEST(Segment, CylinderAndFrustumGiveVeryFewCharts) {
@@ -134,9 +151,7 @@ TEST(Segment, StretchCheckBoundsEveryChartsLscmStretch) {
 // meshes it removes some (felt-like options: τ 0.03, LSCM stretch 1.025).
 TEST(Segment, DissolvingAndBothMergeOrdersRemoveChartsWithinTheStretchLimit) {
   const std::vector<Mesh> meshes{bunny(), test::uv_sphere(30, 48, 24), test::uv_sphere(60, 32, 16)};
-  SegmentOptions full;
-  full.dev_tolerance = 0.03;
-  full.max_chart_stretch = 1.025;
+  const SegmentOptions full = felt_like();
   SegmentOptions greedy = full;
   greedy.dissolve_charts = false;
   greedy.stretch_merge_both_orders = false;
@@ -172,9 +187,7 @@ TEST(Segment, DissolvingAndBothMergeOrdersRemoveChartsWithinTheStretchLimit) {
 TEST(Segment, DissolvingNeverJoinsFacesAcrossAUserSeam) {
   const Mesh m = test::uv_sphere(30, 48, 24);
   const SegmentContext ctx = prepare_segmentation(m);
-  SegmentOptions o;
-  o.dev_tolerance = 0.03;
-  o.max_chart_stretch = 1.025;
+  const SegmentOptions o = felt_like();
   std::size_t dissolved = 0, checked = 0;
   for (VertexIndex start : {VertexIndex{60}, VertexIndex{300}, VertexIndex{500}, VertexIndex{700}}) {
     SegmentConstraints c;
@@ -184,13 +197,7 @@ TEST(Segment, DissolvingNeverJoinsFacesAcrossAUserSeam) {
     const SegmentResult r = segment(ctx, c, o);
     expect_partition(m, ctx, r);
     dissolved += r.stats.dissolved;
-    const std::vector<char> hard = hard_edges(m, ctx.graph, c.seams, 0);
-    for (std::uint32_t f = 0; f < m.num_faces(); ++f)
-      for (int k = 0; k < 3; ++k) {
-        if (!hard[3 * f + k]) continue;
-        ++checked;
-        EXPECT_NE(r.chart_of_face[f], r.chart_of_face[ctx.graph.neighbour[f][k]]) << "seam crossed at face " << f;
-      }
+    checked += expect_seams_not_crossed(m, ctx, c, r);
   }
   EXPECT_GT(checked, 20u);
   EXPECT_GT(dissolved, 0u) << "no chart was dissolved: the seams were not tested against it";
