@@ -107,6 +107,7 @@ int stream_gcode_file(const StreamRequest& a, const GlobalOptions& g) {
                    {"layer", r.progress.layer},
                    {"resends", r.progress.resends},
                    {"nudges", r.progress.nudges},
+                   {"probes", r.progress.probes},
                    {"seconds", r.seconds},
                    {"journal", journal}};
   if (server) j["simulator"] = {{"moves", moves}};

@@ -194,12 +194,14 @@ struct MarlinSim::Impl {
     line(s, now);
   }
 
-  void line_error(std::string_view msg, Tp now) {
+  // `garbled`: the first byte of the "Error:" and "Resend:" lines changes on the wire.
+  void line_error(std::string_view msg, Tp now, bool garbled = false) {
     ++self.stats_.line_errors;
-    line("Error:" + std::string(msg) + std::to_string(last_n), now);
+    const std::string_view lead = garbled ? "\x7f" : "";
+    line(std::string(lead) + (garbled ? "rror:" : "Error:") + std::string(msg) + std::to_string(last_n), now);
     rx.clear();  // Marlin drains the RX ring
     emergency_line.clear();
-    line("Resend: " + std::to_string(last_n + 1), now);
+    line(std::string(lead) + (garbled ? "esend: " : "Resend: ") + std::to_string(last_n + 1), now);
     if (ok_after_resend) line("ok", now);
   }
 
@@ -270,6 +272,11 @@ struct MarlinSim::Impl {
         const long n = std::strtol(l.c_str() + npos + 1, nullptr, 10);
         if (n != last_n + 1 && !m110) {
           line_error(mp::kErrLineNo, now);
+          return;
+        }
+        if (!m110 && opt.faults.garble_with_reply.erase(n)) {
+          fault("garble_with_reply");
+          line_error(mp::kErrChecksum, now, true);
           return;
         }
         const auto star = l.rfind('*');

@@ -32,12 +32,17 @@ struct MarlinSimFaults {
   double corrupt_to_printer = 0;  ///< probability that a host byte arrives changed (at most one per line, so XOR sees it)
   double corrupt_to_host = 0;     ///< same for the printer's reply bytes
   std::set<long> lose_ok_for;     ///< host line numbers whose "ok" is never sent
+  /// Host line numbers that arrive garbled once (a checksum error) while the printer's
+  /// "Error:" and "Resend:" answer arrives garbled too (an "ok" after it stays intact):
+  /// the host cannot tell from the replies that the line did not run.
+  std::set<long> garble_with_reply;
   std::optional<long> stall_at_line;  ///< before running this line the firmware freezes (no reading, moving, answering)
   double stall_s = 1;                 ///< for this long (real seconds)
   std::optional<long> disconnect_at_line;  ///< before running this line the link drops
   std::optional<long> reset_at_line;       ///< before running this line the controller reboots ("start")
   /// Called (from the simulator's thread, under its server's lock) once per fault as it
-  /// happens: "corrupt_to_printer", "corrupt_to_host", "lose_ok", "stall", "disconnect", "reset".
+  /// happens: "corrupt_to_printer", "corrupt_to_host", "lose_ok", "garble_with_reply", "stall",
+  /// "disconnect", "reset".
   std::function<void(std::string_view kind)> on_fault;
 };
 

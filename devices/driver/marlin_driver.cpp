@@ -49,6 +49,11 @@ struct MarlinSession::Impl {
   long recover_n = 0;
   long desync_n = -1;  // >= 0: the printer asked for this line of an earlier run (handle() stops)
   std::deque<long> nudge_cover;
+  // The highest line the printer itself said it has ("ok N", "Resend: n+1", "Last Line: n").
+  long confirmed_n = -1;
+  // A reply was garbled or missing during the run: a plain "ok" (or the answer to M105)
+  // may have stood for a line the printer refused, so the end must be confirmed.
+  bool suspect = false;
   Clock::time_point last_progress, last_nudge;
   PrintProgress progress;
   std::size_t line_errors = 0;
@@ -146,6 +151,7 @@ struct MarlinSession::Impl {
           const bool with_temps = i + 1 < msgs.size() && msgs[i + 1].kind == mp::ReplyKind::Temperatures;
           if (r.line) {
             const long n = *r.line;
+            if (n >= run.first_n && n <= sent_max_n) confirmed_n = std::max(confirmed_n, n);
             if (n > acked_n && n < send_n && n <= sent_max_n) {
               ack_through(run, n);
               if (r.buffer_free) {
@@ -182,6 +188,8 @@ struct MarlinSession::Impl {
           }
           if (n < run.first_n || n > sent_max_n + 1) break;  // not ours (or garbled)
           last_progress = now;
+          suspect = true;
+          confirmed_n = std::max(confirmed_n, n - 1);
           ++progress.resends;
           if (profile.firmware.ok_after_resend) ++swallow_ok;
           if (n - 1 > acked_n) ack_through(run, n - 1);
@@ -206,7 +214,11 @@ struct MarlinSession::Impl {
           if (run.printing) reset_seen = true;
           break;
         case mp::ReplyKind::Error:
-          if (r.line) ++line_errors;
+          if (r.line) {
+            ++line_errors;
+            suspect = true;
+            if (*r.line >= run.first_n && *r.line <= sent_max_n) confirmed_n = std::max(confirmed_n, *r.line);
+          }
           else if (r.text.find("kill()") != std::string::npos || r.text.find("halted") != std::string::npos ||
                    r.text.find("stopped") != std::string::npos || r.text.find("Thermal") != std::string::npos ||
                    r.text.find("MINTEMP") != std::string::npos || r.text.find("MAXTEMP") != std::string::npos)
@@ -215,6 +227,7 @@ struct MarlinSession::Impl {
         case mp::ReplyKind::Other:
           // An unreadable reply while lines are in flight may be an "ok" garbled on the
           // wire: ask at once instead of waiting for the ok timeout.
+          suspect = true;
           if (!inflight.empty() && nudge_cover.empty()) nudge();
           break;
         default: break;
@@ -223,9 +236,17 @@ struct MarlinSession::Impl {
   }
 
   void nudge() {
+    suspect = true;
     if (!write_raw("M105\n")) return;
     nudge_cover.push_back(sent_max_n < send_n ? sent_max_n : send_n - 1);
     ++progress.nudges;
+    last_nudge = Clock::now();
+  }
+
+  // Sends line `n` again (it was sent before, so a printer that has it refuses the copy).
+  void probe(const Run& run, long n) {
+    if (!write_raw(mp::numbered_line(n, run.src(static_cast<std::size_t>(n - run.first_n))))) return;
+    ++progress.probes;
     last_nudge = Clock::now();
   }
 
@@ -241,6 +262,9 @@ struct MarlinSession::Impl {
     recovering = false;
     desync_n = -1;
     nudge_cover.clear();
+    confirmed_n = run.first_n - 1;
+    suspect = false;
+    bool probing = false;
     last_progress = last_nudge = t0;
     const long last = run.first_n + static_cast<long>(run.count) - 1;
     auto last_report = t0;
@@ -261,7 +285,19 @@ struct MarlinSession::Impl {
       if (desync_n >= 0)
         return finish(PrintState::Interrupted, "the printer lost the line numbering of the connection (it asks for line " +
                                                    std::to_string(desync_n) + " of the handshake): nothing of this run ran; resume to start it again");
-      if (acked_n >= last) return finish(PrintState::Done, {});
+      if (acked_n >= last) {
+        if (!suspect || confirmed_n >= last) return finish(PrintState::Done, {});
+        // Every line looks acknowledged, but some reply was garbled or lost on the way, so
+        // an "ok" may have stood for a line the printer refused (its "Resend:" garbled).
+        // Send the last line again until the printer says it has it: a copy of a line it
+        // has is refused ("Last Line:", "Resend:"), a line it lacks runs now, once.
+        if (!probing) {
+          probing = true;
+          probe(run, last);
+        }
+      } else {
+        probing = false;
+      }
       if (run.control && run.control->cancelled() && inflight.empty()) return finish(PrintState::Cancelled, "cancelled");
       if (!fatal.empty()) return finish(PrintState::Failed, fatal);
       if (reset_seen) return finish(PrintState::Failed, "the printer reset itself mid-print (\"start\"): the job cannot go on");
@@ -286,12 +322,15 @@ struct MarlinSession::Impl {
       read_lines(until, [&](const std::string& l) { lines.push_back(l); });
       for (const std::string& l : lines) handle(run, mp::parse_reply(l));
       const auto after = Clock::now();
-      if (!inflight.empty() || send_n <= sent_max_n) {
+      if (!inflight.empty() || send_n <= sent_max_n || probing) {
         if (after - last_progress > opt.dead_timeout)
           return finish(PrintState::Interrupted,
                         "the printer stopped answering (" +
                             std::to_string(std::chrono::duration_cast<std::chrono::seconds>(opt.dead_timeout).count()) + " s)");
-        if (after - last_progress > opt.ok_timeout && after - last_nudge > opt.ok_timeout) nudge();
+        if (after - last_progress > opt.ok_timeout && after - last_nudge > opt.ok_timeout) {
+          if (probing) probe(run, last);
+          else nudge();
+        }
       } else {
         last_progress = after;
       }

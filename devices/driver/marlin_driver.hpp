@@ -41,6 +41,7 @@ struct PrintProgress {
   std::size_t layers_total = 0;
   std::size_t resends = 0;       ///< "Resend:" requests acted on
   std::size_t nudges = 0;        ///< M105 sent after an ok timeout
+  std::size_t probes = 0;        ///< last line sent again to have the printer confirm it (after garbled replies)
   std::size_t busy = 0;          ///< "busy:" messages
   double nozzle_c = 0, nozzle_target_c = 0, bed_c = 0, bed_target_c = 0;  ///< last report (°C)
 };

@@ -183,19 +183,53 @@ TEST_P(Corruption, OnePercentBothWaysLosesNothingAndRunsNothingTwice) {
   ASSERT_TRUE(r.ok()) << r.error;
   b.wait_idle();
   const auto st = b.stats();
-  std::printf("%s: %zu lines in %.1f s; bytes corrupted to the printer %zu of %zu, to the host %zu; %zu line errors, %zu resends, %zu nudges\n",
+  std::printf("%s: %zu lines in %.1f s; bytes corrupted to the printer %zu of %zu, to the host %zu; %zu line errors, %zu resends, %zu nudges, %zu probes\n",
               GetParam(), prog.lines.size(), r.seconds, st.corrupted_in, st.received + st.overflows, st.corrupted_out, st.line_errors,
-              r.progress.resends, r.progress.nudges);
+              r.progress.resends, r.progress.nudges, r.progress.probes);
   EXPECT_GT(st.corrupted_in, 500u);
   EXPECT_GT(st.corrupted_out, 100u);
   EXPECT_GT(r.progress.resends, 100u);
   expect_path(b.moves(), tp.moves);
   const auto ex = b.executed();
   ASSERT_FALSE(ex.empty());
-  expect_each_line_once(ex, ex.back() - static_cast<long>(prog.lines.size()) + 1, ex.back());
+  const long first = 2;  // connect() numbers M110 (0) and M115 (1); the job follows
+  const long last = first + static_cast<long>(prog.lines.size()) - 1;
+  EXPECT_EQ(ex.back(), last);
+  expect_each_line_once(ex, first, last);
 }
 
 INSTANTIATE_TEST_SUITE_P(Profiles, Corruption, ::testing::Values("prusa-mk3s", "generic-marlin2"));
+
+// The printer refuses a line and its "Error:"/"Resend:" answer arrives garbled, so all the
+// host sees is an unreadable reply (and, on firmware that sends one, an "ok"). At the end
+// of a job nothing comes after to expose the gap: the host must make the printer confirm
+// its last line instead of taking that "ok" (or the answer to M105) for it.
+class GarbledEnd : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(GarbledEnd, LastLinesRefusedWithGarbledAnswersStillRunOnce) {
+  const TestPrint tp = make_print(2, 20);
+  const GcodeProgram prog = parse_gcode(tp.text, "square.gcode");
+  const long first = 2;  // connect() numbers M110 (0) and M115 (1); the job follows
+  const long last = first + static_cast<long>(prog.lines.size()) - 1;
+  MarlinSimOptions so;
+  so.faults.garble_with_reply = {first + 5, last - 1, last};
+  Bench b(GetParam(), so);
+  MarlinSession s(*b.link, b.profile, fast_options());
+  ASSERT_EQ(s.connect(deadline_in(10s)), "");
+  PrintControl c;
+  const PrintResult r = s.print(prog, 0, "", c);
+  ASSERT_TRUE(r.ok()) << r.error;
+  b.wait_idle();
+  EXPECT_GE(r.progress.probes, 1u);
+  expect_path(b.moves(), tp.moves);
+  const auto ex = b.executed();
+  ASSERT_FALSE(ex.empty());
+  EXPECT_EQ(ex.back(), last);
+  expect_each_line_once(ex, first, last);
+  EXPECT_GE(b.stats().line_errors, 3u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Profiles, GarbledEnd, ::testing::Values("prusa-mk3s", "generic-marlin2"));
 
 namespace {
 // Passes bytes through, but garbles the 'N' of the first line that starts "N1 M115" (the
