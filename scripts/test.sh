@@ -25,11 +25,12 @@ if [ "${COVERIT_SKIP_ASAN:-0}" != "1" ]; then
 fi
 if [ "${COVERIT_SKIP_TSAN:-0}" != "1" ]; then
   # The threaded parts under ThreadSanitizer (docs/soak.md): device drivers and transports
-  # against the threaded simulators, print streaming, the daemon's controller and API, and
-  # the threaded nester. Only those test targets are built (core compiles once, -O1, line
-  # tables only), to keep the stage near 10 minutes on 2 cores. No suppressions.
-  tsan_targets=(test_devices_drivers_sim test_devices_control test_devices_marlin_sim test_jobs_controller test_jobs_api_server test_core_nest_nest)
-  tsan_tests='^(DoneWhen|Driver|All/Faults|TimedStall|Modes/SmallBuffer|AllDrivers/Control|Quirks|Profiles/(Corruption|GarbledEnd)|MarlinStreaming|Controller|ApiServer|Base64|Nest)\.'
+  # against the threaded simulators, print streaming, the daemon's controller and API, the
+  # threaded nester and the segmentation's two merge-order threads. Only those test targets
+  # are built (core compiles once, -O1, line tables only), to keep the stage near 10
+  # minutes on 2 cores. No suppressions.
+  tsan_targets=(test_devices_drivers_sim test_devices_control test_devices_marlin_sim test_jobs_controller test_jobs_api_server test_core_nest_nest test_core_segment)
+  tsan_tests='^(DoneWhen|Driver|All/Faults|TimedStall|Modes/SmallBuffer|AllDrivers/Control|Quirks|Profiles/(Corruption|GarbledEnd)|MarlinStreaming|Controller|ApiServer|Base64|Nest|Segment)\.'
   gen=()
   command -v ninja >/dev/null && gen=(-G Ninja)
   [ -f build-tsan/CMakeCache.txt ] || cmake -S . -B build-tsan "${gen[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" \

@@ -4,9 +4,13 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <exception>
 #include <limits>
+#include <mutex>
 #include <numbers>
 #include <string>
+#include <thread>
 
 #include "core/common/error.hpp"
 #include "core/segment/chart_lscm.hpp"
@@ -159,7 +163,8 @@ private:
     return n;
   }
 
-  void note(SegmentResult& r, const char* stage) {
+  void note(SegmentResult& r, const char* stage) { note_to(r.diagnostics, stage); }
+  void note_to(std::vector<std::string>& lines, const char* stage) {
     const std::size_t n = live_charts();
     const auto now = std::chrono::steady_clock::now();
     const long ms = std::lround(std::chrono::duration<double, std::milli>(now - last_note_).count());
@@ -167,7 +172,7 @@ private:
     if (stats_.lscm_checks > last_checks_)
       line += ", " + std::to_string(stats_.lscm_checks - last_checks_) + " LSCM checks, " +
               std::to_string(stats_.lscm_solves - last_solves_) + " solved";
-    r.diagnostics.push_back(line + ")");
+    lines.push_back(line + ")");
     last_note_ = now;
     last_checks_ = stats_.lscm_checks;
     last_solves_ = stats_.lscm_solves;
@@ -687,68 +692,76 @@ private:
     }
   }
 
-  /// The stretch-checked merge from the same charts in each merge order (first fitting
-  /// union, then least stretched union); the result with the fewest charts is kept, the
-  /// shorter total seam on a tie, and dissolve_charts runs on it. Flattenings are shared
-  /// through the memo, so the second order costs only the unions the first did not try.
+  /// The stretch-checked merge, then dissolve_charts. With stretch_merge_both_orders the
+  /// two run in each merge order (first fitting union; least stretched union) from the same
+  /// charts, on two threads (merge_threads), and the result with the fewest charts is kept
+  /// (the shorter total seam on a tie). The threads share the memo's flattenings: a face
+  /// set one of them is flattening is waited for, not flattened twice. The charts do not
+  /// depend on the number of threads.
   void final_merges(SegmentResult& r) {
-    const double factor = std::max(o_.merge_mean_factor, o_.stretch_merge_mean_factor);
-    const int orders = o_.stretch_merge_both_orders ? 2 : 1;
-    if (orders > 1) {
-      saved_label_ = label_;
-      saved_charts_ = charts_;
-      saved_faces_ = faces_of_;
+    if (!o_.stretch_merge_both_orders) {
+      merge_and_dissolve(r.diagnostics);
+      return;
     }
     const SegmentStats before = stats_;
-    // Goes back to the stats of a kept state; the LSCM counters count all the work done.
-    auto restore_stats = [&](const SegmentStats& kept) {
-      const SegmentStats now = stats_;
-      stats_ = kept;
-      stats_.lscm_checks = now.lscm_checks;
-      stats_.lscm_solves = now.lscm_solves;
-      stats_.lscm_cache_hits = now.lscm_cache_hits;
-      stats_.lscm_ms = now.lscm_ms;
-    };
-    std::size_t best_count = 0;
-    double best_seam = kInf;
-    int best_order = 0;
-    for (int order = 0; order < orders; ++order) {
-      if (order > 0) {
-        label_ = saved_label_;
-        charts_ = saved_charts_;
-        faces_of_ = saved_faces_;
-        restore_stats(before);
-      }
-      least_stretch_first_ = order == 1;
-      merge_charts(factor, true);
-      const char* name = order == 0 ? "first fit" : "least stretch";
-      note(r, (std::string("after the stretch-checked merge (") + name + ")").c_str());
-      const std::size_t count = live_charts();
-      const double seam = seam_length();
-      if (order == 0 || count < best_count || (count == best_count && seam < best_seam - 1e-9)) {
-        best_count = count;
-        best_seam = seam;
-        best_order = order;
-        if (orders > 1) {
-          best_label_ = label_;
-          best_charts_ = charts_;
-          best_faces_ = faces_of_;
-          best_stats_ = stats_;
+    Segmenter other(*this);  // the charts after the stretch check
+    other.least_stretch_first_ = true;
+    least_stretch_first_ = false;
+    std::vector<std::string> other_notes;
+    if (o_.merge_threads >= 2) {
+      SharedFlattenings shared;
+      shared_ = other.shared_ = &shared;
+      std::exception_ptr failure;
+      std::thread worker([&] {
+        try {
+          other.merge_and_dissolve(other_notes);
+        } catch (...) {
+          failure = std::current_exception();
         }
+      });
+      try {
+        merge_and_dissolve(r.diagnostics);
+      } catch (...) {
+        worker.join();
+        shared_ = nullptr;
+        throw;
       }
+      worker.join();
+      shared_ = nullptr;
+      if (failure) std::rethrow_exception(failure);
+    } else {
+      merge_and_dissolve(r.diagnostics);
+      other.last_note_ = std::chrono::steady_clock::now();
+      other.merge_and_dissolve(other_notes);
     }
-    if (orders > 1 && best_order != orders - 1) {
-      label_.swap(best_label_);
-      charts_.swap(best_charts_);
-      faces_of_.swap(best_faces_);
-      restore_stats(best_stats_);
+    r.diagnostics.insert(r.diagnostics.end(), other_notes.begin(), other_notes.end());
+    const std::size_t count = live_charts(), other_count = other.live_charts();
+    const bool take_other = other_count < count || (other_count == count && other.seam_length() < seam_length() - 1e-9);
+    // The LSCM counters count the work of both orders.
+    SegmentStats kept = take_other ? other.stats_ : stats_;
+    kept.lscm_checks = stats_.lscm_checks + other.stats_.lscm_checks - before.lscm_checks;
+    kept.lscm_solves = stats_.lscm_solves + other.stats_.lscm_solves - before.lscm_solves;
+    kept.lscm_cache_hits = stats_.lscm_cache_hits + other.stats_.lscm_cache_hits - before.lscm_cache_hits;
+    kept.lscm_ms = stats_.lscm_ms + other.stats_.lscm_ms - before.lscm_ms;
+    if (take_other) {
+      label_.swap(other.label_);
+      charts_.swap(other.charts_);
+      faces_of_.swap(other.faces_of_);
     }
-    if (orders > 1)
-      r.diagnostics.push_back(std::to_string(best_count) + " charts kept from the " +
-                              (best_order == 0 ? "first-fit" : "least-stretch") + " merge order");
+    stats_ = kept;
+    r.diagnostics.push_back(std::to_string(take_other ? other_count : count) + " charts kept from the " +
+                            (take_other ? "least-stretch" : "first-fit") + " merge order");
+  }
+
+  /// One merge order of final_merges, then dissolving; notes go to `lines`.
+  void merge_and_dissolve(std::vector<std::string>& lines) {
+    merge_charts(std::max(o_.merge_mean_factor, o_.stretch_merge_mean_factor), true);
+    note_to(lines, least_stretch_first_ ? "after the stretch-checked merge (least stretch)"
+                                        : "after the stretch-checked merge (first fit)");
     if (o_.dissolve_charts) {
       dissolve_charts();
-      note(r, "after dissolving charts into their neighbours");
+      note_to(lines, least_stretch_first_ ? "after dissolving charts into their neighbours (least stretch)"
+                                          : "after dissolving charts into their neighbours (first fit)");
     }
   }
 
@@ -893,13 +906,44 @@ private:
     ++stats_.lscm_checks;
     detail::FaceSetKey key;
     for (std::uint32_t f : faces) key.add(f);
-    if (const auto it = memo_.flattenings.find(key); it != memo_.flattenings.end()) {
-      ++stats_.lscm_cache_hits;
-      return it->second;
+    if (!shared_) {
+      if (const auto it = memo_.flattenings.find(key); it != memo_.flattenings.end()) {
+        ++stats_.lscm_cache_hits;
+        return it->second;
+      }
+      if (memo_.flattenings.size() >= memo_.max_flattenings) memo_.flattenings.clear();
+      const detail::Flattening fl = flatten(faces);
+      memo_.flattenings.emplace(key, fl);
+      return fl;
     }
-    if (memo_.flattenings.size() >= memo_.max_flattenings) memo_.flattenings.clear();
-    const detail::Flattening fl = flatten(faces);
-    memo_.flattenings.emplace(key, fl);
+    // Two merge orders at once: the memo under the lock; a face set the other thread is
+    // flattening is waited for.
+    std::unique_lock lock(shared_->mutex);
+    for (;;) {
+      if (const auto it = memo_.flattenings.find(key); it != memo_.flattenings.end()) {
+        ++stats_.lscm_cache_hits;
+        return it->second;
+      }
+      if (std::find(shared_->pending.begin(), shared_->pending.end(), key) == shared_->pending.end()) break;
+      shared_->done.wait(lock);
+    }
+    shared_->pending.push_back(key);
+    lock.unlock();
+    detail::Flattening fl;
+    std::exception_ptr failure;
+    try {
+      fl = flatten(faces);
+    } catch (...) {
+      failure = std::current_exception();
+    }
+    lock.lock();
+    shared_->pending.erase(std::find(shared_->pending.begin(), shared_->pending.end(), key));
+    if (!failure) {
+      if (memo_.flattenings.size() >= memo_.max_flattenings) memo_.flattenings.clear();
+      memo_.flattenings.emplace(key, fl);
+    }
+    shared_->done.notify_all();
+    if (failure) std::rethrow_exception(failure);
     return fl;
   }
 
@@ -1372,17 +1416,28 @@ private:
   std::vector<std::uint32_t> owner_;  ///< dissolve: receiving chart per face (valid where dist_ is finite)
   std::vector<std::uint32_t> receivers_, excluded_;
   bool least_stretch_first_ = false;  ///< merge_charts: the union with the least stretch wins
-  std::vector<std::uint32_t> saved_label_, best_label_;
-  std::vector<ChartState> saved_charts_, best_charts_;
-  std::vector<std::vector<std::uint32_t>> saved_faces_, best_faces_;
-  SegmentStats best_stats_;
+  /// final_merges on two threads: the face sets being flattened right now.
+  struct SharedFlattenings {
+    std::mutex mutex;
+    std::condition_variable done;
+    std::vector<detail::FaceSetKey> pending;
+  };
+  SharedFlattenings* shared_ = nullptr;
   std::vector<std::uint32_t> layer_, rest_;  ///< unions that failed the stretch check
   std::vector<std::uint32_t> remap_, flat_verts_;
   Mesh flat_mesh_;
   std::vector<Uv> uv_;
   std::string lscm_error_;
   detail::RegionTopology topo_;
-  LscmSolver lscm_;
+  /// A solver's workspace: a copy of the Segmenter (final_merges) starts with its own.
+  struct Solver {
+    LscmSolver lscm;
+    Solver() = default;
+    Solver(const Solver&) {}
+    Solver& operator=(const Solver&) = delete;
+    bool flatten(const Mesh& chart, std::vector<Uv>& uv, std::string& error) { return lscm.flatten(chart, uv, error); }
+  };
+  Solver lscm_;
   detail::SegmentMemo& memo_;
   bool warm_ = false;
   std::vector<detail::GrowthChart> growth_;
@@ -1421,6 +1476,7 @@ void validate_options(const SegmentOptions& o) {
   if (o.max_stretch_splits < 0) bad("max_stretch_splits", "must be >= 0");
   nonneg(o.dissolve_max_area_factor, "dissolve_max_area_factor");
   if (o.dissolve_max_exclusions < 0) bad("dissolve_max_exclusions", "must be >= 0");
+  if (o.merge_threads != 1 && o.merge_threads != 2) bad("merge_threads", "must be 1 or 2");
 }
 
 SegmentContext prepare_segmentation(const Mesh& mesh, const PrepareOptions& o) {

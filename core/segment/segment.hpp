@@ -140,11 +140,13 @@ struct SegmentOptions {
   /// A receiver that fails is left out and the others share its part: at most this many
   /// times per chart.
   int dissolve_max_exclusions = 2;
-  /// With the stretch check on, the last merge runs in two orders from the same charts:
-  /// each chart (smallest first) takes its first fitting neighbour, or the neighbour whose
-  /// union is least stretched; the result with fewer charts is kept (the shorter seam on a
-  /// tie). Off: the first order only.
+  /// With the stretch check on, the last merge (and dissolve_charts after it) runs in two
+  /// orders from the same charts: each chart (smallest first) takes its first fitting
+  /// neighbour, or the neighbour whose union is least stretched; the result with fewer
+  /// charts is kept (the shorter seam on a tie). Off: the first order only.
   bool stretch_merge_both_orders = true;
+  /// Threads for the two merge orders (1 or 2; the charts are the same either way).
+  int merge_threads = 2;
   /// Rounds of stretch splitting at most (each round splits every failing chart once).
   int max_stretch_splits = 8;
 

@@ -182,6 +182,28 @@ TEST(Segment, DissolvingAndBothMergeOrdersRemoveChartsWithinTheStretchLimit) {
   EXPECT_LT(n_full, n_greedy);
 }
 
+// The two merge orders run on two threads sharing the memo's flattenings: the charts and
+// the number of LSCM checks are those of one thread; the solves are not counted twice
+// (a face set one thread is flattening is waited for by the other).
+TEST(Segment, TwoMergeThreadsGiveTheChartsOfOne) {
+  for (const Mesh& m : {bunny(), test::uv_sphere(30, 48, 24)}) {
+    const SegmentContext ctx = prepare_segmentation(m);
+    SegmentOptions one = felt_like(), two = felt_like();
+    one.merge_threads = 1;
+    two.merge_threads = 2;
+    const SegmentResult r1 = segment(ctx, {}, one);
+    for (int run = 0; run < 3; ++run) {
+      const SegmentResult r2 = segment(ctx, {}, two);
+      EXPECT_EQ(r2.chart_of_face, r1.chart_of_face);
+      EXPECT_EQ(r2.charts.size(), r1.charts.size());
+      EXPECT_EQ(r2.stats.lscm_checks, r1.stats.lscm_checks);
+      EXPECT_EQ(r2.stats.lscm_solves + r2.stats.lscm_cache_hits, r2.stats.lscm_checks);
+      EXPECT_EQ(r2.stats.dissolved, r1.stats.dissolved);
+      EXPECT_EQ(r2.stats.stretch_merges, r1.stats.stretch_merges);
+    }
+  }
+}
+
 // Dissolving shares a chart's faces out across the charts around it: two of its faces
 // across a user seam must not end in the same chart.
 TEST(Segment, DissolvingNeverJoinsFacesAcrossAUserSeam) {
@@ -231,6 +253,14 @@ TEST(Segment, BadOptionsNameTheField) {
   d = {};
   d.dissolve_max_exclusions = -1;
   EXPECT_THROW(segment(ctx, {}, d), UserError);
+  d = {};
+  d.merge_threads = 3;
+  try {
+    segment(ctx, {}, d);
+    FAIL() << "no error";
+  } catch (const UserError& e) {
+    EXPECT_NE(std::string(e.what()).find("merge_threads"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Cone, FitsACylinderAndAPlaneExactly) {
