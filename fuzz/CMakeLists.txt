@@ -41,7 +41,7 @@ coverit_fuzz_library(coverit_fuzz_core
   ${S}/core/mesh/mesh.cpp ${S}/core/mesh/weld.cpp ${S}/core/mesh/stl.cpp ${S}/core/mesh/obj.cpp
   ${S}/core/mesh/off.cpp ${S}/core/mesh/ply.cpp ${S}/core/mesh/threemf.cpp ${S}/core/mesh/mesh_io.cpp
   ${S}/core/material/material.cpp
-  ${S}/core/print/stand_up.cpp ${S}/core/segment/segment.cpp
+  ${S}/core/print/stand_up.cpp ${S}/core/segment/segment_options.cpp
   ${S}/core/project/project.cpp
   ${S}/core/nest/nest.cpp ${S}/core/nest/engine.cpp ${S}/core/nest/esicup.cpp)
 target_compile_definitions(coverit_fuzz_core PUBLIC COVERIT_VERSION="${PROJECT_VERSION}"

@@ -2,6 +2,7 @@ target_sources(coverit_core PRIVATE
   face_graph.cpp
   cone.cpp
   segment.cpp
+  segment_options.cpp
   segment_session.cpp
   segment_tools.cpp
   ambient_occlusion.cpp
