@@ -2,6 +2,7 @@
 // 1-based or negative (relative) indices. Polygons are fan-triangulated; groups,
 // objects, materials, normals, texture coordinates, lines and points are ignored (with a
 // warning where they carry structure the user may expect to be kept).
+#include <cmath>
 #include <string>
 
 #include "core/common/error.hpp"
@@ -71,6 +72,8 @@ MeshReadResult read_obj(std::string_view bytes, const std::string& name) {
         const double w = c.number("vertex w");
         if (w == 0) c.fail("vertex weight w is 0");
         v = v / w;
+        if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z))
+          c.fail("vertex divided by its weight w is not finite");
       }
       // Trailing vertex colours (r g b) are a common extension: ignore them.
       c.rest_of_line();
