@@ -88,6 +88,16 @@ struct Bench {
     for (int i = 0; i < 2000 && !server->with([](const MarlinSim& s) { return s.idle(); }); ++i) std::this_thread::sleep_for(1ms);
     std::this_thread::sleep_for(5ms);  // the last block ends
   }
+  // A new session on the link: connect, print the whole program, wait for the last move.
+  // Fatal failures end the test (call it inside ASSERT_NO_FATAL_FAILURE).
+  void connect_and_print(const GcodeProgram& prog, const MarlinOptions& o, PrintResult& r) {
+    MarlinSession s(*link, profile, o);
+    ASSERT_EQ(s.connect(deadline_in(10s)), "");
+    PrintControl c;
+    r = s.print(prog, 0, "", c);
+    ASSERT_TRUE(r.ok()) << r.error;
+    wait_idle();
+  }
   std::vector<ExecutedMove> moves() { return server->with([](const MarlinSim& s) { return s.moves(); }); }
   std::vector<long> executed() { return server->with([](const MarlinSim& s) { return s.executed_lines(); }); }
   MarlinSimStats stats() { return server->with([](const MarlinSim& s) { return s.stats(); }); }
@@ -214,12 +224,8 @@ TEST_P(GarbledEnd, LastLinesRefusedWithGarbledAnswersStillRunOnce) {
   MarlinSimOptions so;
   so.faults.garble_with_reply = {first + 5, last - 1, last};
   Bench b(GetParam(), so);
-  MarlinSession s(*b.link, b.profile, fast_options());
-  ASSERT_EQ(s.connect(deadline_in(10s)), "");
-  PrintControl c;
-  const PrintResult r = s.print(prog, 0, "", c);
-  ASSERT_TRUE(r.ok()) << r.error;
-  b.wait_idle();
+  PrintResult r;
+  ASSERT_NO_FATAL_FAILURE(b.connect_and_print(prog, fast_options(), r));
   EXPECT_GE(r.progress.probes, 1u);
   expect_path(b.moves(), tp.moves);
   const auto ex = b.executed();
@@ -285,12 +291,8 @@ TEST(MarlinStreaming, HandshakeLineTakenUnnumberedInterruptsBeforeAnythingRuns) 
     b.wait_idle();
     EXPECT_TRUE(b.moves().empty());  // nothing of the print ran
     // The resume: a new session on the same link, a fresh handshake, the whole file.
-    MarlinSession s2(*b.link, b.profile, fast_options());
-    ASSERT_EQ(s2.connect(deadline_in(10s)), "");
-    PrintControl c;
-    const PrintResult r = s2.print(prog, 0, "", c);
-    ASSERT_TRUE(r.ok()) << r.error;
-    b.wait_idle();
+    PrintResult r;
+    ASSERT_NO_FATAL_FAILURE(b.connect_and_print(prog, fast_options(), r));
     expect_path(b.moves(), tp.moves);
     const auto ex = b.executed();
     ASSERT_FALSE(ex.empty());
