@@ -17,6 +17,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/common/json_integer.hpp"
+
 namespace coverit::jobs {
 
 namespace fs = std::filesystem;
@@ -265,8 +267,7 @@ void ApiServer::routes() {
       job.device = body["device"].get<std::string>();
     }
     if (body.contains("priority")) {
-      if (!body["priority"].is_number_integer() || (body["priority"].is_number_unsigned() && body["priority"].get<std::uint64_t>() > 1000) ||
-          body["priority"].get<long long>() < -1000 || body["priority"].get<long long>() > 1000)
+      if (!json_integer_in(body["priority"], -1000, 1000))
         return send_error(res, 400, "bad_request", "field 'priority': an integer -1000..1000 (higher runs first)");
       job.priority = body["priority"].get<int>();
     }

@@ -2,11 +2,11 @@
 
 #include <cctype>
 #include <charconv>
-#include <cstdint>
 #include <limits>
 #include <nlohmann/json.hpp>
 
 #include "core/common/error.hpp"
+#include "core/common/json_integer.hpp"
 
 namespace coverit {
 
@@ -31,9 +31,7 @@ std::vector<int> read_chart_ids(std::string_view s, const std::string& name) {
     for (std::size_t k = 0; k < arr->size(); ++k) {
       const nlohmann::json& v = (*arr)[k];
       if (!v.is_number_integer()) throw UserError(name, 0, "entry " + std::to_string(k) + " is not an integer");
-      if (v.is_number_unsigned() ? v.get<std::uint64_t>() > static_cast<std::uint64_t>(std::numeric_limits<int>::max())
-                                 : v.get<std::int64_t>() < std::numeric_limits<int>::min() ||
-                                       v.get<std::int64_t>() > std::numeric_limits<int>::max())
+      if (!json_integer_in(v, std::numeric_limits<int>::min(), std::numeric_limits<int>::max()))
         throw UserError(name, 0, "entry " + std::to_string(k) + " is out of range");
       ids.push_back(v.get<int>());
     }

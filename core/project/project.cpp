@@ -5,10 +5,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
 #include <limits>
 
 #include "core/common/error.hpp"
+#include "core/common/json_integer.hpp"
 #include "core/mesh/mesh_io.hpp"
 
 namespace coverit {
@@ -51,11 +51,7 @@ public:
   }
   int integer(const json& j, const std::string& path) const {
     if (!j.is_number_integer()) fail(path, "must be an integer");
-    // 2^32 + 1 must not read as 1: out of int's range is an error, not a wrap.
-    if (j.is_number_unsigned() ? j.get<std::uint64_t>() > static_cast<std::uint64_t>(std::numeric_limits<int>::max())
-                               : j.get<std::int64_t>() < std::numeric_limits<int>::min() ||
-                                     j.get<std::int64_t>() > std::numeric_limits<int>::max())
-      fail(path, "out of range");
+    if (!json_integer_in(j, std::numeric_limits<int>::min(), std::numeric_limits<int>::max())) fail(path, "out of range");
     return j.get<int>();
   }
   bool boolean(const json& j, const std::string& path) const {

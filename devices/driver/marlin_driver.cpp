@@ -151,7 +151,7 @@ struct MarlinSession::Impl {
           const bool with_temps = i + 1 < msgs.size() && msgs[i + 1].kind == mp::ReplyKind::Temperatures;
           if (r.line) {
             const long n = *r.line;
-            if (n >= run.first_n && n <= sent_max_n) confirmed_n = std::max(confirmed_n, n);
+            confirm(run, n);
             if (n > acked_n && n < send_n && n <= sent_max_n) {
               ack_through(run, n);
               if (r.buffer_free) {
@@ -189,7 +189,7 @@ struct MarlinSession::Impl {
           if (n < run.first_n || n > sent_max_n + 1) break;  // not ours (or garbled)
           last_progress = now;
           suspect = true;
-          confirmed_n = std::max(confirmed_n, n - 1);
+          confirm(run, n - 1);
           ++progress.resends;
           if (profile.firmware.ok_after_resend) ++swallow_ok;
           if (n - 1 > acked_n) ack_through(run, n - 1);
@@ -217,7 +217,7 @@ struct MarlinSession::Impl {
           if (r.line) {
             ++line_errors;
             suspect = true;
-            if (*r.line >= run.first_n && *r.line <= sent_max_n) confirmed_n = std::max(confirmed_n, *r.line);
+            confirm(run, *r.line);
           }
           else if (r.text.find("kill()") != std::string::npos || r.text.find("halted") != std::string::npos ||
                    r.text.find("stopped") != std::string::npos || r.text.find("Thermal") != std::string::npos ||
@@ -233,6 +233,11 @@ struct MarlinSession::Impl {
         default: break;
       }
     }
+  }
+
+  // The printer named line n as its last: it has every line of the run up to n.
+  void confirm(const Run& run, long n) {
+    if (n >= run.first_n && n <= sent_max_n) confirmed_n = std::max(confirmed_n, n);
   }
 
   void nudge() {
